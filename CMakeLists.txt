@@ -1,0 +1,88 @@
+# gear: multi-task drone aerobatics with geometric symmetries (GEAR reproduction).
+# One library target per folder (gear::<folder>), one executable (build/gear).
+cmake_minimum_required(VERSION 3.25)
+project(gear LANGUAGES CXX C)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+option(GEAR_BUILD_TESTS "build the GoogleTest suite" ON)
+option(GEAR_NATIVE "compile for this machine's instruction set (AVX2/FMA for Eigen GEMM)" ON)
+option(GEAR_WITH_MPI "build the MPI scale-out (Open MPI)" ON)
+
+if(GEAR_NATIVE)
+  add_compile_options(-march=native)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Bullet REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+if(GEAR_WITH_MPI)
+  find_package(MPI COMPONENTS CXX)
+endif()
+
+# git revision, recorded in every result file
+execute_process(COMMAND git rev-parse --short=12 HEAD
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE GEAR_GIT_REV
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+execute_process(COMMAND git status --porcelain --untracked-files=no
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE GEAR_GIT_DIRTY
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT GEAR_GIT_REV)
+  set(GEAR_GIT_REV "unknown")
+elseif(GEAR_GIT_DIRTY)
+  set(GEAR_GIT_REV "${GEAR_GIT_REV}-dirty")
+endif()
+
+# gear_add_library(<folder> DEPS ...): every .cpp in the folder becomes gear::<folder>
+function(gear_add_library name)
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+  add_library(gear_${name} STATIC ${srcs})
+  add_library(gear::${name} ALIAS gear_${name})
+  set_target_properties(gear_${name} PROPERTIES LINKER_LANGUAGE CXX)
+  target_include_directories(gear_${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(gear_${name} PUBLIC ${ARG_DEPS})
+endfunction()
+
+add_subdirectory(physics)
+add_subdirectory(harness)
+add_subdirectory(metrics)
+add_subdirectory(policies)
+add_subdirectory(reports)
+add_subdirectory(cli)
+
+if(GEAR_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  enable_testing()
+  # gear_add_tests(<folder> DEPS ...): every tests/<folder>/*_test.cpp is one test binary
+  function(gear_add_tests folder)
+    cmake_parse_arguments(ARG "NEEDS_GEAR" "" "DEPS" ${ARGN})
+    file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+    foreach(src ${tests})
+      get_filename_component(stem ${src} NAME_WE)
+      set(target ${folder}_${stem})
+      add_executable(${target} ${src})
+      target_link_libraries(${target} PRIVATE ${ARG_DEPS} GTest::gtest_main)
+      target_compile_definitions(${target} PRIVATE
+        GEAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GEAR_BINARY_DIR="${PROJECT_BINARY_DIR}")
+      if(ARG_NEEDS_GEAR)
+        add_dependencies(${target} gear)
+      endif()
+      gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60
+        WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    endforeach()
+  endfunction()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,11 @@
+// placeholder until this subcommand lands; it refuses to run rather than pretend
+#include <stdexcept>
+
+#include "cli/commands.h"
+
+namespace gear::cli {
+void add_bench_nn(CLI::App& bench) {
+  auto* cmd = bench.add_subcommand("nn", "(not built yet)");
+  cmd->callback([] { throw std::runtime_error("'bench nn' is not implemented yet"); });
+}
+}  // namespace gear::cli

@@ -1,0 +1,11 @@
+// placeholder until this subcommand lands; it refuses to run rather than pretend
+#include <stdexcept>
+
+#include "cli/commands.h"
+
+namespace gear::cli {
+void add_eval(CLI::App& app) {
+  auto* cmd = app.add_subcommand("eval", "(not built yet)");
+  cmd->callback([] { throw std::runtime_error("'eval' is not implemented yet"); });
+}
+}  // namespace gear::cli

@@ -1,0 +1,11 @@
+// placeholder until this subcommand lands; it refuses to run rather than pretend
+#include <stdexcept>
+
+#include "cli/commands.h"
+
+namespace gear::cli {
+void add_render(CLI::App& app) {
+  auto* cmd = app.add_subcommand("render", "(not built yet)");
+  cmd->callback([] { throw std::runtime_error("'render' is not implemented yet"); });
+}
+}  // namespace gear::cli

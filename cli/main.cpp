@@ -1,0 +1,36 @@
+// gear: one executable, one subcommand per job. Errors print one clear line and exit 1.
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <iostream>
+
+#include "cli/commands.h"
+
+namespace gear::cli {
+const char* git_rev() { return GEAR_GIT_REV; }
+}  // namespace gear::cli
+
+int main(int argc, char** argv) {
+  CLI::App app{"gear: multi-task drone aerobatics by exploiting geometric symmetries"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("gear ") + gear::cli::git_rev());
+
+  auto* bench = app.add_subcommand("bench", "throughput benchmarks (JSON on the last line)");
+  bench->require_subcommand(1);
+  gear::cli::add_bench_physics(*bench);
+  gear::cli::add_bench_nn(*bench);
+  gear::cli::add_eval(app);
+  gear::cli::add_variants(app);
+  gear::cli::add_train(app);
+  gear::cli::add_fly(app);
+  gear::cli::add_render(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::cerr << "gear: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

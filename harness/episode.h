@@ -1,0 +1,34 @@
+// What one evaluation episode produced: the input of metrics/ and reports/.
+#pragma once
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "harness/command.h"
+#include "physics/exit_status.h"
+
+namespace gear::harness {
+
+// one sample per policy step (recorded only for episodes asked for)
+struct TrajectorySample {
+  double t_s = 0;
+  Eigen::Vector3d p_w, v_w, p_des_w;
+  Eigen::Quaterniond q_wb;
+  Eigen::Vector3d omega_b, omega_des_b;
+  Eigen::Vector4d motor_thrust_n;
+  Eigen::Vector4d action;  // normalised action applied at this step
+};
+
+struct EpisodeResult {
+  int index = 0;               // episode index within the scenario
+  Command cmd;
+  bool in_distribution = true;  // cmd inside the scenario's training range
+  bool success = false;
+  ExitStatus exit = ExitStatus::running;
+  double error = 0;            // the task's primary error (harness/task.h names it)
+  double ret = 0;              // undiscounted return
+  int steps = 0;
+  std::vector<TrajectorySample> trajectory;  // empty unless recorded
+};
+
+}  // namespace gear::harness

@@ -1,0 +1,59 @@
+// The vectorised training environment: N drones, tasks sampled per episode, auto-reset.
+// Batched reset/step run over the simulator's worker threads. Per-env RNG streams make
+// results depend only on (seed, env index), not on the thread count.
+#pragma once
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "harness/command.h"
+#include "harness/train_tasks.h"
+
+namespace gear::harness {
+
+// statistics of an episode that ended during the last step()
+struct FinishedEpisode {
+  Task task;
+  double ret = 0;
+  int steps = 0;
+  bool success = false;
+  ExitStatus exit = ExitStatus::running;
+};
+
+class VecEnv {
+ public:
+  VecEnv(const TrainTasks& config, int n_envs, int n_threads, std::uint64_t seed);
+  ~VecEnv();
+
+  int size() const;
+  // randomisation curriculum level in [0, 1] (applies to episodes started afterwards)
+  void set_curriculum(double level);
+  void reset_all();
+
+  // current observations, kActorDim × N (noisy) and kCriticDim × N (clean, privileged)
+  const Eigen::MatrixXf& actor_obs() const;
+  const Eigen::MatrixXf& critic_obs() const;
+  // task of each env's current episode
+  const std::vector<Task>& tasks() const;
+
+  // apply normalised actions (kActionDim × N, clipped to [-1, 1]); ended envs reset
+  // automatically, so actor_obs()/critic_obs() afterwards show the new episodes
+  void step(const Eigen::Ref<const Eigen::MatrixXf>& actions);
+  const Eigen::VectorXf& reward() const;
+  // terminated: physics end (crash, nan, spin_out) -> no bootstrap; truncated: horizon
+  // or task end -> bootstrap from final_critic_obs
+  const std::vector<std::uint8_t>& terminated() const;
+  const std::vector<std::uint8_t>& truncated() const;
+  // critic observation of the final state of envs that ended in the last step
+  // (columns of envs that did not end are unspecified)
+  const Eigen::MatrixXf& final_critic_obs() const;
+  // episodes finished in the last step()
+  const std::vector<FinishedEpisode>& finished() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace gear::harness

@@ -1,0 +1,1 @@
+gear_add_library(metrics DEPS gear::harness)

@@ -1,0 +1,50 @@
+// A batch of N independent quadrotors stepped together, one action each per policy step
+// (control.substeps Bullet substeps of 1 ms). Envs are split into contiguous ranges over
+// worker threads; each worker owns one Bullet world. Results do not depend on the thread
+// count (bodies never interact).
+#pragma once
+#include <Eigen/Core>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "physics/exit_status.h"
+#include "physics/quad_params.h"
+#include "physics/quad_state.h"
+
+namespace gear::physics {
+
+class BatchSim {
+ public:
+  // n_threads <= 0: std::thread::hardware_concurrency()
+  BatchSim(int n_envs, int n_threads, const QuadParams& nominal = gear_fpv());
+  ~BatchSim();
+  BatchSim(const BatchSim&) = delete;
+  BatchSim& operator=(const BatchSim&) = delete;
+
+  int size() const;
+  int threads() const;
+
+  // place env i at state s0 with parameters params (validated); clears controller memory
+  void reset(int i, const QuadParams& params, const QuadState& s0);
+
+  // one policy step for every env: actions(:, i) = [f_sum_n, omega_cmd_b] in physical
+  // units (clipped to [0, f_max_total] and ±omega_cmd_max). Envs whose status is not
+  // running are left untouched.
+  void step(const Eigen::Ref<const Eigen::Matrix4Xd>& actions);
+
+  const QuadState& state(int i) const;
+  const QuadParams& params(int i) const;
+  // running, crash_low, nan or spin_out (physics terminations only)
+  ExitStatus status(int i) const;
+
+  // run fn(begin, end) over the env ranges of the worker threads, in parallel; used by
+  // the harness to fuse its per-env work with the simulator's thread layout
+  void parallel_for(const std::function<void(int begin, int end)>& fn);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace gear::physics

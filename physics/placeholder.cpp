@@ -1,0 +1,1 @@
+// keeps the physics library non-empty until its first source lands; delete then

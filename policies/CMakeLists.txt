@@ -1,0 +1,1 @@
+gear_add_library(policies DEPS gear::harness nlohmann_json::nlohmann_json)

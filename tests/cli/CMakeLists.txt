@@ -1,0 +1,2 @@
+# end-to-end tests run build/gear as a person would
+gear_add_tests(cli NEEDS_GEAR DEPS nlohmann_json::nlohmann_json)

@@ -1,0 +1,1 @@
+gear_add_tests(metrics DEPS gear::metrics)

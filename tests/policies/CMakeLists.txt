@@ -1,0 +1,1 @@
+gear_add_tests(policies DEPS gear::policies)
