@@ -1,0 +1,46 @@
+// An evaluation scenario (SPEC §8): one task, its command distribution with the training
+// range marked (ID/OOD split), start ranges, horizon, thresholds, randomisation, noise.
+// Loaded strictly from JSON (harness/scenario_json.cpp): unknown or missing keys, wrong
+// types and out-of-range values throw ScenarioError naming file, key, value and range.
+#pragma once
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "harness/command.h"
+#include "harness/task.h"
+#include "harness/train_tasks.h"
+#include "physics/randomization.h"
+
+namespace gear::harness {
+
+struct ScenarioError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+enum class CommandDistribution { uniform, set };
+
+struct Scenario {
+  std::string path;    // file it was read from
+  std::string sha256;  // of the file's bytes
+  std::string name;
+  Task task = Task::hover;
+  int episodes = 4096;
+  std::uint64_t seed = 0;
+  CommandDistribution distribution = CommandDistribution::uniform;
+  CommandRange cmd{0, 0};          // uniform: [lo, hi]
+  std::vector<double> cmd_values;  // set: drawn uniformly from these
+  CommandRange train{0, 0};        // scalar inside [lo, hi] -> in-distribution
+  TaskParams task_params;          // horizon, thresholds, radii (harness/task.h)
+  StartRanges start;               // initial-state ranges (harness/task.h)
+  std::string preset = "gear_fpv";
+  double randomization_level = 1.0;  // scales dr
+  physics::DomainRandomization dr;
+  bool observation_noise = false;  // evaluation default: clean actor observations
+  ObservationNoise noise;
+};
+
+Scenario load_scenario(const std::string& path);
+
+}  // namespace gear::harness
