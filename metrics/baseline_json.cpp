@@ -1,0 +1,157 @@
+// JSON form of the regression baseline. Strict: unknown keys, missing keys, wrong types
+// and out-of-range values are refused with file, key and value in the message.
+//
+// {
+//   "format": "gear-baseline", "version": 1,
+//   "scenarios": ["scenarios/smoke/hover.json", ...],
+//   "policies": ["geometric", ...],
+//   "entries": [{"policy": "geometric", "task": "hover", "split": "all",
+//                "episodes": 64, "successes": 64, "success_rate": 1.0}, ...]
+// }
+// success_rate is written for people and ignored on load (successes/episodes decide).
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "metrics/regression.h"
+
+namespace gear::metrics {
+namespace {
+
+using nlohmann::json;
+constexpr int kVersion = 1;
+
+[[noreturn]] void fail(const std::string& path, const std::string& key, const std::string& why) {
+  throw std::runtime_error(path + ": " + key + ": " + why);
+}
+
+void only_keys(const std::string& path, const std::string& where, const json& j,
+               const std::set<std::string>& allowed) {
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (!allowed.count(it.key())) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      fail(path, where + it.key(), "unknown key (allowed: " + list + ")");
+    }
+}
+
+const json& need(const std::string& path, const std::string& where, const json& j,
+                 const std::string& key) {
+  if (!j.contains(key)) fail(path, where + key, "missing");
+  return j.at(key);
+}
+
+std::vector<std::string> string_list(const std::string& path, const std::string& key,
+                                     const json& j) {
+  if (!j.is_array()) fail(path, key, "expected a list of strings, got " + j.dump());
+  std::vector<std::string> out;
+  for (const auto& s : j) {
+    if (!s.is_string()) fail(path, key, "expected a string, got " + s.dump());
+    out.push_back(s.get<std::string>());
+  }
+  return out;
+}
+
+int count(const std::string& path, const std::string& key, const json& j) {
+  if (!j.is_number_integer() || j.get<long long>() < 0 || j.get<long long>() > 1 << 30)
+    fail(path, key, "expected an integer in [0, 2^30], got " + j.dump());
+  return j.get<int>();
+}
+
+Split split_from(const std::string& path, const std::string& key, const json& j) {
+  if (j.is_string())
+    for (Split s : kAllSplits)
+      if (to_string(s) == j.get<std::string>()) return s;
+  fail(path, key, "expected one of \"id\", \"ood\", \"all\", got " + j.dump());
+}
+
+}  // namespace
+
+Baseline load_baseline(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open baseline file");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw std::runtime_error(path + ": not valid JSON: " + e.what());
+  }
+  if (!j.is_object()) fail(path, "(top level)", "expected an object");
+  only_keys(path, "", j, {"format", "version", "scenarios", "policies", "entries", "note"});
+  if (need(path, "", j, "format") != "gear-baseline")
+    fail(path, "format", "expected \"gear-baseline\", got " + j["format"].dump());
+  if (need(path, "", j, "version") != kVersion)
+    fail(path, "version", "expected " + std::to_string(kVersion) + ", got " + j["version"].dump());
+  if (j.contains("note") && !j["note"].is_string()) fail(path, "note", "expected a string");
+
+  Baseline b;
+  b.path = path;
+  b.scenarios = string_list(path, "scenarios", need(path, "", j, "scenarios"));
+  b.policies = string_list(path, "policies", need(path, "", j, "policies"));
+  if (b.scenarios.empty()) fail(path, "scenarios", "needs at least one scenario");
+  const json& entries = need(path, "", j, "entries");
+  if (!entries.is_array()) fail(path, "entries", "expected a list");
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    const json& e = entries[i];
+    const std::string where = "entries[" + std::to_string(i) + "].";
+    if (!e.is_object()) fail(path, where, "expected an object");
+    only_keys(path, where, e, {"policy", "task", "split", "episodes", "successes", "success_rate"});
+    BaselineEntry be;
+    const json& pol = need(path, where, e, "policy");
+    if (!pol.is_string()) fail(path, where + "policy", "expected a string, got " + pol.dump());
+    be.policy = pol.get<std::string>();
+    bool listed = false;
+    for (const auto& p : b.policies) listed = listed || p == be.policy;
+    if (!listed) fail(path, where + "policy", "\"" + be.policy + "\" is not in \"policies\"");
+    const json& task = need(path, where, e, "task");
+    if (!task.is_string()) fail(path, where + "task", "expected a string, got " + task.dump());
+    try {
+      be.task = harness::task_from_string(task.get<std::string>());
+    } catch (const std::invalid_argument& err) {
+      fail(path, where + "task", err.what());
+    }
+    be.split = split_from(path, where + "split", need(path, where, e, "split"));
+    be.episodes = count(path, where + "episodes", need(path, where, e, "episodes"));
+    be.successes = count(path, where + "successes", need(path, where, e, "successes"));
+    if (be.episodes < 1) fail(path, where + "episodes", "must be >= 1");
+    if (be.successes > be.episodes)
+      fail(path, where + "successes",
+           std::to_string(be.successes) + " exceeds episodes " + std::to_string(be.episodes));
+    b.entries.push_back(be);
+  }
+  return b;
+}
+
+void save_baseline(const Baseline& b, const std::string& path) {
+  json j;
+  j["format"] = "gear-baseline";
+  j["version"] = kVersion;
+  j["note"] = "written by gear check --update; success_rate is informative, successes/episodes decide";
+  j["scenarios"] = b.scenarios;
+  j["policies"] = b.policies;
+  j["entries"] = json::array();
+  for (const auto& e : b.entries)
+    j["entries"].push_back({{"policy", e.policy},
+                            {"task", std::string(harness::to_string(e.task))},
+                            {"split", std::string(to_string(e.split))},
+                            {"episodes", e.episodes},
+                            {"successes", e.successes},
+                            {"success_rate", double(e.successes) / e.episodes}});
+  // write then rename so a failed write never leaves a truncated baseline
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw std::runtime_error(tmp + ": cannot write baseline");
+    out << j.dump(2) << "\n";
+    if (!out) throw std::runtime_error(tmp + ": write failed");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": cannot replace baseline");
+  }
+}
+
+}  // namespace gear::metrics
