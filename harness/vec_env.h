@@ -1,6 +1,10 @@
-// The vectorised training environment: N drones, tasks sampled per episode, auto-reset.
-// Batched reset/step run over the simulator's worker threads. Per-env RNG streams make
-// results depend only on (seed, env index), not on the thread count.
+// The vectorised training environment: N drones, tasks sampled per episode (by weight),
+// commands from the training ranges, starts and domain randomisation scaled by the
+// curriculum level, noisy actor / clean privileged critic observations, auto-reset.
+// Batched reset/step run over the simulator's worker threads. Episode e of env i draws
+// everything (task, command, parameters, start, noise) from a stream of (seed, i, e), so
+// results depend only on the seed and the actions, never on the thread count.
+// A step allocates nothing.
 #pragma once
 #include <Eigen/Core>
 #include <cstdint>
@@ -9,17 +13,24 @@
 
 #include "harness/command.h"
 #include "harness/train_tasks.h"
+#include "physics/exit_status.h"
+#include "physics/rng.h"
 
 namespace gear::harness {
 
 // statistics of an episode that ended during the last step()
 struct FinishedEpisode {
-  Task task;
-  double ret = 0;
+  Task task = Task::hover;
+  double cmd_scalar = 0;  // the episode's command (roll: N)
+  double ret = 0;         // undiscounted return
   int steps = 0;
   bool success = false;
   ExitStatus exit = ExitStatus::running;
+  double error = 0;  // the task's primary error (harness/task.h)
 };
+
+// a training command for task from range (roll: a non-zero integer, see TrainTasks)
+double sample_train_command(Task task, const CommandRange& range, Rng& rng);
 
 class VecEnv {
  public:
@@ -27,8 +38,12 @@ class VecEnv {
   ~VecEnv();
 
   int size() const;
-  // randomisation curriculum level in [0, 1] (applies to episodes started afterwards)
+  int threads() const;
+  const TrainTasks& config() const;
+  // randomisation curriculum level in [0, 1] (applies to episodes started afterwards;
+  // the constructor starts every env at level 1: set_curriculum, then reset_all)
   void set_curriculum(double level);
+  double curriculum() const;
   void reset_all();
 
   // current observations, kActorDim × N (noisy) and kCriticDim × N (clean, privileged)
