@@ -1,0 +1,186 @@
+// Bullet wrapper (the only file that includes Bullet). See bullet_world.h.
+//
+// Why a subclass: btDiscreteDynamicsWorld::stepSimulation runs, per step, AABB updates,
+// broadphase pair search, narrowphase, island building (union-find + sort over all bodies)
+// and activation bookkeeping. With collision group/mask 0 and no constraints all of that
+// produces nothing, yet it costs more than the integration itself for thousands of bodies.
+// fixed_step() keeps Bullet's own integration path and drops only the empty stages:
+//   applyGravity -> constraint solver over all bodies (integrates forces and torques into
+//   velocities, adds the implicit gyroscopic impulse) -> integrateTransforms -> clearForces.
+#include "physics/bullet_world.h"
+
+#include <btBulletDynamicsCommon.h>
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace gear::physics {
+
+namespace {
+
+class QuadDynamicsWorld : public btDiscreteDynamicsWorld {
+ public:
+  using btDiscreteDynamicsWorld::btDiscreteDynamicsWorld;
+
+  void fixed_step(btScalar dt) {
+    applyGravity();
+    const int n = m_collisionObjects.size();
+    if (n > 0) {
+      btContactSolverInfo& info = getSolverInfo();
+      info.m_timeStep = dt;
+      m_constraintSolver->prepareSolve(n, 0);
+      m_constraintSolver->solveGroup(&m_collisionObjects[0], n, nullptr, 0, nullptr, 0, info,
+                                     nullptr, m_dispatcher1);
+      m_constraintSolver->allSolved(info, nullptr);
+    }
+    integrateTransforms(dt);
+    clearForces();
+  }
+};
+
+}  // namespace
+
+struct BulletWorld::Impl {
+  btDefaultCollisionConfiguration config;
+  btCollisionDispatcher dispatcher{&config};
+  btDbvtBroadphase broadphase;
+  btSequentialImpulseConstraintSolver solver;
+  QuadDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
+  btSphereShape shape{0.1f};  // never collides (mask 0); Bullet needs a shape per body
+  std::vector<std::unique_ptr<btRigidBody>> bodies;
+  std::vector<char> enabled;
+  btScalar gravity;
+
+  explicit Impl(double g) : gravity(static_cast<btScalar>(g)) {
+    world.setGravity(btVector3(0, 0, -gravity));
+    btContactSolverInfo& info = world.getSolverInfo();
+    info.m_splitImpulse = false;  // no contacts: nothing to split
+    info.m_numIterations = 1;
+    world.setForceUpdateAllAabbs(false);
+  }
+  ~Impl() {
+    for (size_t b = 0; b < bodies.size(); ++b)
+      if (enabled[b]) world.removeRigidBody(bodies[b].get());
+  }
+  btRigidBody& body(int b) const {
+    if (b < 0 || b >= static_cast<int>(bodies.size()))
+      throw std::out_of_range("BulletWorld: body " + std::to_string(b) + " of " +
+                              std::to_string(bodies.size()));
+    return *bodies[b];
+  }
+};
+
+BulletWorld::BulletWorld(double gravity_m_s2) : impl_(std::make_unique<Impl>(gravity_m_s2)) {}
+BulletWorld::~BulletWorld() = default;
+
+int BulletWorld::add_body(double mass_kg, const Eigen::Vector3d& inertia_kgm2) {
+  btRigidBody::btRigidBodyConstructionInfo ci(
+      static_cast<btScalar>(mass_kg), nullptr, &impl_->shape,
+      btVector3(static_cast<btScalar>(inertia_kgm2.x()), static_cast<btScalar>(inertia_kgm2.y()),
+                static_cast<btScalar>(inertia_kgm2.z())));
+  ci.m_linearDamping = 0;  // drag is applied explicitly as -K_drag v
+  ci.m_angularDamping = 0;
+  auto body = std::make_unique<btRigidBody>(ci);
+  body->setActivationState(DISABLE_DEACTIVATION);
+  body->setFlags(BT_ENABLE_GYROSCOPIC_FORCE_IMPLICIT_BODY);
+  impl_->world.addRigidBody(body.get(), 0, 0);
+  body->setGravity(btVector3(0, 0, -impl_->gravity));
+  impl_->bodies.push_back(std::move(body));
+  impl_->enabled.push_back(1);
+  return static_cast<int>(impl_->bodies.size()) - 1;
+}
+
+int BulletWorld::size() const { return static_cast<int>(impl_->bodies.size()); }
+
+void BulletWorld::set_mass(int b, double mass_kg, const Eigen::Vector3d& inertia_kgm2) {
+  btRigidBody& body = impl_->body(b);
+  body.setMassProps(static_cast<btScalar>(mass_kg),
+                    btVector3(static_cast<btScalar>(inertia_kgm2.x()),
+                              static_cast<btScalar>(inertia_kgm2.y()),
+                              static_cast<btScalar>(inertia_kgm2.z())));
+  body.setGravity(btVector3(0, 0, -impl_->gravity));  // gravity force scales with the mass
+  body.updateInertiaTensor();
+}
+
+void BulletWorld::set_state(int b, const Eigen::Vector3d& p_w, const Eigen::Vector3d& v_w,
+                            const Eigen::Quaterniond& q_wb, const Eigen::Vector3d& omega_b) {
+  btRigidBody& body = impl_->body(b);
+  const Eigen::Quaterniond q = q_wb.normalized();
+  btTransform tf(btQuaternion(static_cast<btScalar>(q.x()), static_cast<btScalar>(q.y()),
+                              static_cast<btScalar>(q.z()), static_cast<btScalar>(q.w())),
+                 btVector3(static_cast<btScalar>(p_w.x()), static_cast<btScalar>(p_w.y()),
+                           static_cast<btScalar>(p_w.z())));
+  body.setCenterOfMassTransform(tf);  // also updates the world inertia tensor
+  body.setInterpolationWorldTransform(tf);
+  body.setLinearVelocity(btVector3(static_cast<btScalar>(v_w.x()),
+                                   static_cast<btScalar>(v_w.y()),
+                                   static_cast<btScalar>(v_w.z())));
+  const Eigen::Vector3d omega_w = q * omega_b;
+  body.setAngularVelocity(btVector3(static_cast<btScalar>(omega_w.x()),
+                                    static_cast<btScalar>(omega_w.y()),
+                                    static_cast<btScalar>(omega_w.z())));
+  body.clearForces();
+}
+
+void BulletWorld::get_state(int b, Eigen::Vector3d& p_w, Eigen::Vector3d& v_w,
+                            Eigen::Quaterniond& q_wb, Eigen::Vector3d& omega_b) const {
+  const btRigidBody& body = impl_->body(b);
+  const btTransform& tf = body.getCenterOfMassTransform();
+  const btVector3& p = tf.getOrigin();
+  const btQuaternion q = tf.getRotation();
+  const btVector3& v = body.getLinearVelocity();
+  const btVector3& w = body.getAngularVelocity();
+  p_w = {p.x(), p.y(), p.z()};
+  v_w = {v.x(), v.y(), v.z()};
+  q_wb = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
+  // the body-frame rate comes from the basis Bullet integrates with (not the rebuilt quaternion)
+  const btVector3 wb = tf.getBasis().transpose() * w;
+  omega_b = {wb.x(), wb.y(), wb.z()};
+}
+
+void BulletWorld::set_enabled(int b, bool on) {
+  btRigidBody& body = impl_->body(b);
+  if (static_cast<bool>(impl_->enabled[b]) == on) return;
+  if (on) {
+    impl_->world.addRigidBody(&body, 0, 0);
+    body.setGravity(btVector3(0, 0, -impl_->gravity));
+    body.setActivationState(DISABLE_DEACTIVATION);
+  } else {
+    impl_->world.removeRigidBody(&body);
+  }
+  impl_->enabled[b] = on ? 1 : 0;
+}
+
+bool BulletWorld::enabled(int b) const {
+  impl_->body(b);
+  return impl_->enabled[b] != 0;
+}
+
+bool BulletWorld::awake(int b) const {
+  const btRigidBody& body = impl_->body(b);
+  return body.isActive() && body.getActivationState() == DISABLE_DEACTIVATION;
+}
+
+void BulletWorld::read(int b, BodyFrame& out) const {
+  const btRigidBody& body = *impl_->bodies[b];
+  const btMatrix3x3& m = body.getCenterOfMassTransform().getBasis();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) out.R_wb[3 * r + c] = m[r][c];
+  const btVector3& v = body.getLinearVelocity();
+  const btVector3& w = body.getAngularVelocity();
+  for (int k = 0; k < 3; ++k) {
+    out.v_w[k] = v[k];
+    out.omega_w[k] = w[k];
+  }
+}
+
+void BulletWorld::apply(int b, const float force_w[3], const float torque_w[3]) {
+  btRigidBody& body = *impl_->bodies[b];
+  body.applyCentralForce(btVector3(force_w[0], force_w[1], force_w[2]));
+  body.applyTorque(btVector3(torque_w[0], torque_w[1], torque_w[2]));
+}
+
+void BulletWorld::step(double dt_s) { impl_->world.fixed_step(static_cast<btScalar>(dt_s)); }
+
+}  // namespace gear::physics
