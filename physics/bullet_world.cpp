@@ -11,6 +11,7 @@
 
 #include <btBulletDynamicsCommon.h>
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -18,6 +19,16 @@
 namespace gear::physics {
 
 namespace {
+
+// Bullet's implicit gyroscopic step solves a 3x3 system with solve33(), which treats any
+// determinant below FLT_EPSILON as singular and then returns ~0: for a drone (J ~ 1e-4 kg·m²,
+// det ~ 1e-10) the gyroscopic term silently vanishes. Each body is therefore stored in
+// Bullet with mass, inertia, force and torque multiplied by a power of two s (so J_min·s is
+// in [1, 2)): accelerations are unchanged, and the scaling is exact in binary floating point.
+float unit_scale(const Eigen::Vector3d& inertia_kgm2) {
+  const int e = static_cast<int>(std::ceil(-std::log2(inertia_kgm2.minCoeff())));
+  return std::ldexp(1.0f, e);
+}
 
 class QuadDynamicsWorld : public btDiscreteDynamicsWorld {
  public:
@@ -50,6 +61,7 @@ struct BulletWorld::Impl {
   btSphereShape shape{0.1f};  // never collides (mask 0); Bullet needs a shape per body
   std::vector<std::unique_ptr<btRigidBody>> bodies;
   std::vector<char> enabled;
+  std::vector<float> scale;  // unit_scale() of each body
   btScalar gravity;
 
   explicit Impl(double g) : gravity(static_cast<btScalar>(g)) {
@@ -75,10 +87,12 @@ BulletWorld::BulletWorld(double gravity_m_s2) : impl_(std::make_unique<Impl>(gra
 BulletWorld::~BulletWorld() = default;
 
 int BulletWorld::add_body(double mass_kg, const Eigen::Vector3d& inertia_kgm2) {
+  const double s = unit_scale(inertia_kgm2);
   btRigidBody::btRigidBodyConstructionInfo ci(
-      static_cast<btScalar>(mass_kg), nullptr, &impl_->shape,
-      btVector3(static_cast<btScalar>(inertia_kgm2.x()), static_cast<btScalar>(inertia_kgm2.y()),
-                static_cast<btScalar>(inertia_kgm2.z())));
+      static_cast<btScalar>(mass_kg * s), nullptr, &impl_->shape,
+      btVector3(static_cast<btScalar>(inertia_kgm2.x() * s),
+                static_cast<btScalar>(inertia_kgm2.y() * s),
+                static_cast<btScalar>(inertia_kgm2.z() * s)));
   ci.m_linearDamping = 0;  // drag is applied explicitly as -K_drag v
   ci.m_angularDamping = 0;
   auto body = std::make_unique<btRigidBody>(ci);
@@ -88,6 +102,7 @@ int BulletWorld::add_body(double mass_kg, const Eigen::Vector3d& inertia_kgm2) {
   body->setGravity(btVector3(0, 0, -impl_->gravity));
   impl_->bodies.push_back(std::move(body));
   impl_->enabled.push_back(1);
+  impl_->scale.push_back(static_cast<float>(s));
   return static_cast<int>(impl_->bodies.size()) - 1;
 }
 
@@ -95,10 +110,12 @@ int BulletWorld::size() const { return static_cast<int>(impl_->bodies.size()); }
 
 void BulletWorld::set_mass(int b, double mass_kg, const Eigen::Vector3d& inertia_kgm2) {
   btRigidBody& body = impl_->body(b);
-  body.setMassProps(static_cast<btScalar>(mass_kg),
-                    btVector3(static_cast<btScalar>(inertia_kgm2.x()),
-                              static_cast<btScalar>(inertia_kgm2.y()),
-                              static_cast<btScalar>(inertia_kgm2.z())));
+  const double s = unit_scale(inertia_kgm2);
+  impl_->scale[b] = static_cast<float>(s);
+  body.setMassProps(static_cast<btScalar>(mass_kg * s),
+                    btVector3(static_cast<btScalar>(inertia_kgm2.x() * s),
+                              static_cast<btScalar>(inertia_kgm2.y() * s),
+                              static_cast<btScalar>(inertia_kgm2.z() * s)));
   body.setGravity(btVector3(0, 0, -impl_->gravity));  // gravity force scales with the mass
   body.updateInertiaTensor();
 }
@@ -177,8 +194,9 @@ void BulletWorld::read(int b, BodyFrame& out) const {
 
 void BulletWorld::apply(int b, const float force_w[3], const float torque_w[3]) {
   btRigidBody& body = *impl_->bodies[b];
-  body.applyCentralForce(btVector3(force_w[0], force_w[1], force_w[2]));
-  body.applyTorque(btVector3(torque_w[0], torque_w[1], torque_w[2]));
+  const float s = impl_->scale[b];
+  body.applyCentralForce(btVector3(force_w[0] * s, force_w[1] * s, force_w[2] * s));
+  body.applyTorque(btVector3(torque_w[0] * s, torque_w[1] * s, torque_w[2] * s));
 }
 
 void BulletWorld::step(double dt_s) { impl_->world.fixed_step(static_cast<btScalar>(dt_s)); }
