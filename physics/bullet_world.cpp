@@ -5,11 +5,14 @@
 // and activation bookkeeping. With collision group/mask 0 and no constraints all of that
 // produces nothing, yet it costs more than the integration itself for thousands of bodies.
 // fixed_step() keeps Bullet's own integration path and drops only the empty stages:
-//   applyGravity -> constraint solver over all bodies (integrates forces and torques into
-//   velocities, adds the implicit gyroscopic impulse) -> integrateTransforms -> clearForces.
+//   applyGravity -> [gyroscopic rate update, see Gyroscopic] -> constraint solver over all
+//   bodies (integrates forces and torques into velocities; adds Bullet's own implicit
+//   gyroscopic impulse in bullet_implicit_body mode) -> integrateTransforms -> clearForces.
 #include "physics/bullet_world.h"
 
 #include <btBulletDynamicsCommon.h>
+
+#include <Eigen/Geometry>
 
 #include <cmath>
 #include <stdexcept>
@@ -30,12 +33,40 @@ float unit_scale(const Eigen::Vector3d& inertia_kgm2) {
   return std::ldexp(1.0f, e);
 }
 
+// torque-free body-rate update J w' = exp(-dt [w']x) J w (Euler-Poincaré, Lie-group form):
+// with Bullet's exponential-map rotation R' = R exp(dt [w']x) it keeps R J w constant
+void conserving_gyroscopic_step(btRigidBody& body, double dt) {
+  const btMatrix3x3& R = body.getCenterOfMassTransform().getBasis();
+  const btVector3 inv_j = body.getInvInertiaDiagLocal();
+  const btVector3 wb_f = R.transpose() * body.getAngularVelocity();
+  const Eigen::Vector3d inv_J(inv_j.x(), inv_j.y(), inv_j.z());
+  const Eigen::Vector3d w0(wb_f.x(), wb_f.y(), wb_f.z());
+  const Eigen::Vector3d L = w0.cwiseQuotient(inv_J);
+  Eigen::Vector3d w = w0;
+  // contraction factor ~ dt |w| (0.02 at 20 rad/s): four iterations reach double rounding
+  for (int it = 0; it < 4; ++it) {
+    const double n = w.norm();
+    Eigen::Vector3d L1 = L;
+    if (n * dt > 0.0) L1 = Eigen::AngleAxisd(-n * dt, w / n) * L;
+    w = inv_J.cwiseProduct(L1);
+  }
+  const Eigen::Vector3d dw = w - w0;
+  const btVector3 dw_w = R * btVector3(static_cast<btScalar>(dw.x()),
+                                       static_cast<btScalar>(dw.y()),
+                                       static_cast<btScalar>(dw.z()));
+  body.setAngularVelocity(body.getAngularVelocity() + dw_w);
+}
+
 class QuadDynamicsWorld : public btDiscreteDynamicsWorld {
  public:
   using btDiscreteDynamicsWorld::btDiscreteDynamicsWorld;
+  bool conserving_gyro = true;
 
   void fixed_step(btScalar dt) {
     applyGravity();
+    if (conserving_gyro)
+      for (int i = 0; i < m_nonStaticRigidBodies.size(); ++i)
+        conserving_gyroscopic_step(*m_nonStaticRigidBodies[i], dt);
     const int n = m_collisionObjects.size();
     if (n > 0) {
       btContactSolverInfo& info = getSolverInfo();
@@ -63,8 +94,13 @@ struct BulletWorld::Impl {
   std::vector<char> enabled;
   std::vector<float> scale;  // unit_scale() of each body
   btScalar gravity;
+  int body_flags;
 
-  explicit Impl(double g) : gravity(static_cast<btScalar>(g)) {
+  Impl(double g, Gyroscopic gyro)
+      : gravity(static_cast<btScalar>(g)),
+        body_flags(gyro == Gyroscopic::bullet_implicit_body ? BT_ENABLE_GYROSCOPIC_FORCE_IMPLICIT_BODY
+                                                            : 0) {
+    world.conserving_gyro = gyro == Gyroscopic::momentum_conserving;
     world.setGravity(btVector3(0, 0, -gravity));
     btContactSolverInfo& info = world.getSolverInfo();
     info.m_splitImpulse = false;  // no contacts: nothing to split
@@ -83,7 +119,8 @@ struct BulletWorld::Impl {
   }
 };
 
-BulletWorld::BulletWorld(double gravity_m_s2) : impl_(std::make_unique<Impl>(gravity_m_s2)) {}
+BulletWorld::BulletWorld(double gravity_m_s2, Gyroscopic gyro)
+    : impl_(std::make_unique<Impl>(gravity_m_s2, gyro)) {}
 BulletWorld::~BulletWorld() = default;
 
 int BulletWorld::add_body(double mass_kg, const Eigen::Vector3d& inertia_kgm2) {
@@ -97,7 +134,7 @@ int BulletWorld::add_body(double mass_kg, const Eigen::Vector3d& inertia_kgm2) {
   ci.m_angularDamping = 0;
   auto body = std::make_unique<btRigidBody>(ci);
   body->setActivationState(DISABLE_DEACTIVATION);
-  body->setFlags(BT_ENABLE_GYROSCOPIC_FORCE_IMPLICIT_BODY);
+  body->setFlags(impl_->body_flags);
   impl_->world.addRigidBody(body.get(), 0, 0);
   body->setGravity(btVector3(0, 0, -impl_->gravity));
   impl_->bodies.push_back(std::move(body));

@@ -10,6 +10,17 @@
 
 namespace gear::physics {
 
+// How the gyroscopic term -ω × Jω enters Bullet's velocity update.
+//  momentum_conserving: before Bullet's solver integrates the applied torques, the
+//    torque-free body rate is advanced by the discrete Euler-Poincaré step
+//    J ω' = exp(-dt [ω']×) J ω (solved by fixed-point iteration). Bullet then rotates the
+//    body by exp(dt [ω']×), so with no torque the world-frame angular momentum R J ω is
+//    conserved exactly (up to float rounding). Default.
+//  bullet_implicit_body: Bullet's BT_ENABLE_GYROSCOPIC_FORCE_IMPLICIT_BODY (one Newton step of
+//    implicit Euler). First order: at 10 rad/s about a non-principal axis, 1 ms steps, the
+//    world-frame momentum of this airframe wanders by 1.2e-3 to 2.7e-3 (relative) in 1 s.
+enum class Gyroscopic { momentum_conserving, bullet_implicit_body };
+
 // float snapshot of one body, read on the hot path
 struct BodyFrame {
   float R_wb[9];     // body to world, row-major
@@ -19,7 +30,8 @@ struct BodyFrame {
 
 class BulletWorld {
  public:
-  explicit BulletWorld(double gravity_m_s2);  // gravity along world -z
+  // gravity along world -z
+  explicit BulletWorld(double gravity_m_s2, Gyroscopic gyro = Gyroscopic::momentum_conserving);
   ~BulletWorld();
   BulletWorld(const BulletWorld&) = delete;
   BulletWorld& operator=(const BulletWorld&) = delete;
