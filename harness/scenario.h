@@ -2,6 +2,16 @@
 // range marked (ID/OOD split), start ranges, horizon, thresholds, randomisation, noise.
 // Loaded strictly from JSON (harness/scenario_json.cpp): unknown or missing keys, wrong
 // types and out-of-range values throw ScenarioError naming file, key, value and range.
+// File layout (every key required except "description"):
+//   { "name": str, "description": str (optional), "task": "hover|flip|roll|rotate",
+//     "episodes": int, "seed": int,
+//     "command": {"distribution": "uniform", "range": [lo, hi]}
+//              | {"distribution": "set", "values": [x, ...]}   (roll: integers, set only),
+//     "train_range": [lo, hi],
+//     "task_params": {every TaskParams field}, "start": {every StartRanges field},
+//     "physics": {"preset": str, "randomization_level": x,
+//                 "randomization": {every DomainRandomization field}},
+//     "observation_noise": {"enabled": bool, every ObservationNoise field} }
 #pragma once
 #include <cstdint>
 #include <stdexcept>
@@ -9,6 +19,7 @@
 #include <vector>
 
 #include "harness/command.h"
+#include "harness/env_core.h"
 #include "harness/task.h"
 #include "harness/train_tasks.h"
 #include "physics/randomization.h"
@@ -42,5 +53,15 @@ struct Scenario {
 };
 
 Scenario load_scenario(const std::string& path);
+// parses a scenario from text; path names it in messages (sha256 of the text)
+Scenario parse_scenario(const std::string& text, const std::string& path);
+
+// the command scalar of an episode, drawn from the scenario's distribution
+double sample_command(const Scenario& scenario, Rng& rng);
+// scalar inside the training range
+bool in_distribution(const Scenario& scenario, double scalar);
+// episode i's command, geometry, parameters and start, all drawn from rng (the runner
+// passes Rng::stream(seed, i)); nominal is physics::preset(scenario.preset)
+EpisodeSpec draw_episode(const Scenario& scenario, const physics::QuadParams& nominal, Rng& rng);
 
 }  // namespace gear::harness

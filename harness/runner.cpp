@@ -1,0 +1,133 @@
+// Episode runner (harness/runner.h): a batch of slots over BatchSim; each slot runs
+// episodes one after another, taking the next episode index in slot order when its
+// episode ends. Episode i's draws come from Rng::stream(seed, i) only, and the policy acts
+// column by column, so results are the same for any thread count or batch size.
+#include "harness/runner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <stdexcept>
+#include <string>
+
+#include "harness/env_core.h"
+#include "harness/observation.h"
+#include "physics/batch_sim.h"
+
+namespace gear::harness {
+
+namespace {
+
+TrajectorySample sample_of(const EnvCore& core, const physics::QuadState& s, int step,
+                           double dt) {
+  TrajectorySample t;
+  t.t_s = step * dt;
+  t.p_w = s.p_w;
+  t.v_w = s.v_w;
+  t.q_wb = s.q_wb;
+  t.omega_b = s.omega_b;
+  t.motor_thrust_n = s.motor_thrust_n;
+  const Reference ref = core.tracker().reference(s);
+  t.p_des_w = ref.p_des_w;
+  t.omega_des_b = ref.omega_des_b;
+  t.action = core.action();
+  return t;
+}
+
+}  // namespace
+
+RunResult run_scenario(const Scenario& sc, const Policy& policy, const RunOptions& opt) {
+  const int n_eps = opt.episodes < 0 ? sc.episodes : opt.episodes;
+  if (n_eps == 0) return {};
+  if (opt.batch < 1)
+    throw std::invalid_argument("run_scenario: batch must be >= 1, got " +
+                                std::to_string(opt.batch));
+  const auto t0 = std::chrono::steady_clock::now();
+  const physics::QuadParams nominal = physics::preset(sc.preset);
+  const double dt = nominal.control.policy_dt_s;
+  const int B = std::min(opt.batch, n_eps);
+  physics::BatchSim sim(B, opt.threads, nominal);
+  const ObservationNoise* noise = sc.observation_noise ? &sc.noise : nullptr;
+
+  RunResult res;
+  res.episodes.resize(n_eps);
+  std::vector<EnvCore> cores(B);
+  std::vector<int> episode_of(B, -1);  // -1: idle (no episodes left)
+  std::vector<std::uint8_t> ended(B, 0);
+  Eigen::MatrixXf obs_m = Eigen::MatrixXf::Zero(obs::kActorDim, B);
+  Eigen::MatrixXf act_m = Eigen::MatrixXf::Zero(obs::kActionDim, B);
+  Eigen::Matrix4Xd phys = Eigen::Matrix4Xd::Zero(4, B);
+  int next = 0;
+
+  auto start = [&](int slot) {
+    const int i = next++;
+    Rng rng = Rng::stream(sc.seed, static_cast<std::uint64_t>(i));
+    const EpisodeSpec spec = draw_episode(sc, nominal, rng);
+    sim.reset(slot, spec.params, spec.start);
+    cores[slot].begin(spec, rng, dt);
+    episode_of[slot] = i;
+    EpisodeResult& r = res.episodes[i];
+    r.index = i;
+    r.cmd = spec.cmd;
+    r.in_distribution = in_distribution(sc, spec.cmd.scalar);
+    if (i < opt.record_trajectories) r.trajectory.reserve(cores[slot].horizon_steps() + 1);
+  };
+  for (int s = 0; s < B; ++s) start(s);
+
+  int active = B;
+  while (active > 0) {
+    // observe, act (column slices per worker), map to physical actions
+    sim.parallel_for([&](int b, int e) {
+      for (int s = b; s < e; ++s)
+        if (episode_of[s] >= 0)
+          cores[s].observe(sim.state(s), nominal, noise, obs_m.col(s).data(), nullptr);
+      policy.act(obs_m.middleCols(b, e - b), act_m.middleCols(b, e - b));
+      for (int s = b; s < e; ++s) {
+        if (episode_of[s] < 0) {
+          phys.col(s).setZero();  // idle slot: falls out of the simulation
+          continue;
+        }
+        cores[s].set_action(act_m.col(s).cast<double>());
+        phys.col(s) = physical_action(cores[s].action(), sim.params(s));
+        const int i = episode_of[s];
+        if (i < opt.record_trajectories)
+          res.episodes[i].trajectory.push_back(
+              sample_of(cores[s], sim.state(s), cores[s].steps(), dt));
+      }
+    });
+    sim.step(phys);
+    // task update and episode ends
+    sim.parallel_for([&](int b, int e) {
+      for (int s = b; s < e; ++s) {
+        ended[s] = 0;
+        if (episode_of[s] < 0) continue;
+        const physics::QuadState& st = sim.state(s);
+        const StepOutcome out = cores[s].after_step(st, sim.status(s));
+        if (!out.terminated && !out.truncated) continue;
+        EpisodeResult& r = res.episodes[episode_of[s]];
+        r.exit = out.exit;
+        r.success = out.exit == ExitStatus::success;
+        r.error = out.exit == ExitStatus::nan ? 0.0 : cores[s].tracker().error(st);
+        r.ret = cores[s].episode_return();
+        r.steps = cores[s].steps();
+        if (r.index < opt.record_trajectories)
+          r.trajectory.push_back(sample_of(cores[s], st, r.steps, dt));
+        ended[s] = 1;
+      }
+    });
+    // refill in slot order (deterministic episode assignment)
+    for (int s = 0; s < B; ++s) {
+      if (!ended[s]) continue;
+      res.env_steps += cores[s].steps();
+      if (next < n_eps) {
+        start(s);
+      } else {
+        episode_of[s] = -1;
+        --active;
+      }
+    }
+  }
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace gear::harness

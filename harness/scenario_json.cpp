@@ -1,0 +1,296 @@
+// Strict JSON loader of scenario files (layout in harness/scenario.h): every message names
+// the file, the key (dotted path), the offending value and what was expected.
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "harness/scenario.h"
+#include "harness/sha256.h"
+
+namespace gear::harness {
+
+namespace {
+
+using nlohmann::json;
+constexpr double kPi = 3.141592653589793;
+
+std::string fmt(double x) {
+  std::ostringstream os;
+  os.precision(10);
+  os << x;
+  return os.str();
+}
+
+class Reader {
+ public:
+  explicit Reader(const std::string& file) : file_(file) {}
+
+  [[noreturn]] void fail(const std::string& key, const json* value,
+                         const std::string& expected) const {
+    std::string msg = file_ + ": key '" + key + "'";
+    if (value) msg += " = " + value->dump();
+    msg += ": " + expected;
+    throw ScenarioError(msg);
+  }
+
+  // j must be an object with exactly the required keys (plus any optional ones)
+  void keys(const json& j, const std::string& where, const std::vector<std::string>& required,
+            const std::vector<std::string>& optional = {}) const {
+    if (!j.is_object()) fail(where.empty() ? "(top level)" : where, &j, "expected an object");
+    std::set<std::string> allowed(required.begin(), required.end());
+    allowed.insert(optional.begin(), optional.end());
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (!allowed.count(it.key())) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        throw ScenarioError(file_ + ": unknown key '" + join(where, it.key()) +
+                            "' (allowed here: " + list + ")");
+      }
+    }
+    for (const auto& r : required)
+      if (!j.contains(r)) throw ScenarioError(file_ + ": missing key '" + join(where, r) + "'");
+  }
+
+  static std::string join(const std::string& where, const std::string& key) {
+    return where.empty() ? key : where + "." + key;
+  }
+
+  // a number in [lo, hi] (open ends where asked)
+  double number(const json& j, const std::string& where, const std::string& key, double lo,
+                double hi, bool lo_open = false, bool hi_open = false) const {
+    const json& v = j.at(key);
+    const std::string range = std::string(lo_open ? "(" : "[") + fmt(lo) + ", " + fmt(hi) +
+                              (hi_open ? ")" : "]");
+    if (!v.is_number()) fail(join(where, key), &v, "expected a number in " + range);
+    const double x = v.get<double>();
+    if (!std::isfinite(x) || (lo_open ? x <= lo : x < lo) || (hi_open ? x >= hi : x > hi))
+      fail(join(where, key), &v, "expected a number in " + range);
+    return x;
+  }
+
+  long long integer(const json& j, const std::string& where, const std::string& key,
+                    long long lo, long long hi) const {
+    const json& v = j.at(key);
+    const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    if (!v.is_number_integer()) fail(join(where, key), &v, "expected an integer in " + range);
+    const long long x = v.is_number_unsigned() && v.get<unsigned long long>() >
+                                                      static_cast<unsigned long long>(hi)
+                            ? hi + 1
+                            : v.get<long long>();
+    if (x < lo || x > hi) fail(join(where, key), &v, "expected an integer in " + range);
+    return x;
+  }
+
+  std::string string(const json& j, const std::string& where, const std::string& key) const {
+    const json& v = j.at(key);
+    if (!v.is_string() || v.get<std::string>().empty())
+      fail(join(where, key), &v, "expected a non-empty string");
+    return v.get<std::string>();
+  }
+
+  bool boolean(const json& j, const std::string& where, const std::string& key) const {
+    const json& v = j.at(key);
+    if (!v.is_boolean()) fail(join(where, key), &v, "expected true or false");
+    return v.get<bool>();
+  }
+
+  // [lo, hi] with lo <= hi, both in [min, max]
+  CommandRange range(const json& j, const std::string& where, const std::string& key,
+                     double min, double max) const {
+    const json& v = j.at(key);
+    const std::string what = "expected [lo, hi] with " + fmt(min) + " <= lo <= hi <= " + fmt(max);
+    if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
+      fail(join(where, key), &v, what);
+    const double lo = v[0].get<double>(), hi = v[1].get<double>();
+    if (!std::isfinite(lo) || !std::isfinite(hi) || lo > hi || lo < min || hi > max)
+      fail(join(where, key), &v, what);
+    return {lo, hi};
+  }
+
+ private:
+  const std::string& file_;
+};
+
+// allowed command scalars per task (ω ≤ the rate-command bound; |v| and |N| generous)
+struct ScalarLimits {
+  double lo, hi;
+};
+ScalarLimits scalar_limits(Task t) {
+  switch (t) {
+    case Task::hover: return {0, 0};
+    case Task::flip: return {0.1, 20};
+    case Task::roll: return {-10, 10};
+    case Task::rotate: return {-10, 10};
+  }
+  return {0, 0};
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& text, const std::string& path) {
+  const Reader rd(path);
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw ScenarioError(path + ": not valid JSON: " + e.what());
+  }
+  rd.keys(j, "",
+          {"name", "task", "episodes", "seed", "command", "train_range", "task_params", "start",
+           "physics", "observation_noise"},
+          {"description"});
+
+  Scenario sc;
+  sc.path = path;
+  sc.sha256 = sha256_hex(text);
+  sc.name = rd.string(j, "", "name");
+  if (j.contains("description") && !j["description"].is_string())
+    rd.fail("description", &j["description"], "expected a string");
+  {
+    const std::string t = rd.string(j, "", "task");
+    try {
+      sc.task = task_from_string(t);
+    } catch (const std::invalid_argument&) {
+      rd.fail("task", &j["task"], "expected one of hover, flip, roll, rotate");
+    }
+  }
+  sc.episodes = static_cast<int>(rd.integer(j, "", "episodes", 1, 10'000'000));
+  {
+    const json& v = j["seed"];
+    if (!v.is_number_integer() || (v.is_number_integer() && !v.is_number_unsigned() &&
+                                   v.get<long long>() < 0))
+      rd.fail("seed", &v, "expected an integer in [0, 2^64 - 1]");
+    sc.seed = v.get<std::uint64_t>();
+  }
+
+  // command distribution
+  const ScalarLimits lim = scalar_limits(sc.task);
+  const std::string tname(to_string(sc.task));
+  {
+    const json& c = j["command"];
+    if (!c.is_object()) rd.fail("command", &c, "expected an object");
+    if (!c.contains("distribution")) throw ScenarioError(path + ": missing key 'command.distribution'");
+    const std::string dist = rd.string(c, "command", "distribution");
+    if (dist == "uniform") {
+      rd.keys(c, "command", {"distribution", "range"});
+      if (sc.task == Task::roll)
+        rd.fail("command.distribution", &c["distribution"],
+                "roll turns are integers: expected \"set\" with integer values");
+      sc.distribution = CommandDistribution::uniform;
+      sc.cmd = rd.range(c, "command", "range", lim.lo, lim.hi);
+    } else if (dist == "set") {
+      rd.keys(c, "command", {"distribution", "values"});
+      sc.distribution = CommandDistribution::set;
+      const json& v = c["values"];
+      const std::string what = "expected a non-empty array of " +
+                               std::string(sc.task == Task::roll ? "integers" : "numbers") +
+                               " in [" + fmt(lim.lo) + ", " + fmt(lim.hi) + "] for " + tname;
+      if (!v.is_array() || v.empty()) rd.fail("command.values", &v, what);
+      for (const json& x : v) {
+        if (!x.is_number()) rd.fail("command.values", &v, what);
+        const double d = x.get<double>();
+        if (!std::isfinite(d) || d < lim.lo || d > lim.hi ||
+            (sc.task == Task::roll && d != std::round(d)))
+          rd.fail("command.values", &v, what);
+        sc.cmd_values.push_back(d);
+      }
+      double lo = sc.cmd_values[0], hi = sc.cmd_values[0];
+      for (double d : sc.cmd_values) lo = std::min(lo, d), hi = std::max(hi, d);
+      sc.cmd = {lo, hi};
+    } else {
+      rd.fail("command.distribution", &c["distribution"], "expected \"uniform\" or \"set\"");
+    }
+  }
+  sc.train = rd.range(j, "", "train_range", lim.lo, lim.hi);
+
+  // task constants
+  {
+    const json& t = j["task_params"];
+    const std::string w = "task_params";
+    rd.keys(t, w,
+            {"horizon_s", "hover_pos_tol_m", "hover_att_tol_rad", "hover_settle_speed_m_s",
+             "hover_settle_rate_rad_s", "rotate_radius_m", "rotate_radius_tol_m",
+             "flip_radius_m", "flip_angle_rad", "flip_loops", "roll_rate_rad_s",
+             "roll_brake_1_s", "roll_tol_rad"});
+    TaskParams& p = sc.task_params;
+    p.horizon_s = rd.number(t, w, "horizon_s", 0, 60, true);
+    p.hover_pos_tol_m = rd.number(t, w, "hover_pos_tol_m", 0, 10, true);
+    p.hover_att_tol_rad = rd.number(t, w, "hover_att_tol_rad", 0, kPi, true);
+    p.hover_settle_speed_m_s = rd.number(t, w, "hover_settle_speed_m_s", 0, 10, true);
+    p.hover_settle_rate_rad_s = rd.number(t, w, "hover_settle_rate_rad_s", 0, 50, true);
+    p.rotate_radius_m = rd.number(t, w, "rotate_radius_m", 0.1, 10);
+    p.rotate_radius_tol_m = rd.number(t, w, "rotate_radius_tol_m", 0, 10, true);
+    p.flip_radius_m = rd.number(t, w, "flip_radius_m", 0.05, 5);
+    p.flip_angle_rad = rd.number(t, w, "flip_angle_rad", 0, 20 * kPi, true);
+    p.flip_loops = static_cast<int>(rd.integer(t, w, "flip_loops", 1, 10));
+    p.roll_rate_rad_s = rd.number(t, w, "roll_rate_rad_s", 0, 60, true);
+    p.roll_brake_1_s = rd.number(t, w, "roll_brake_1_s", 0, 100, true);
+    p.roll_tol_rad = rd.number(t, w, "roll_tol_rad", 0, kPi, true);
+  }
+  // start ranges
+  {
+    const json& s = j["start"];
+    const std::string w = "start";
+    rd.keys(s, w,
+            {"hover_offset_m", "hover_yaw_rad", "tilt_rad", "speed_m_s", "rate_rad_s",
+             "motor_frac", "anchor_xy_m", "altitude_m", "altitude_jitter_m"});
+    StartRanges& r = sc.start;
+    r.hover_offset_m = rd.number(s, w, "hover_offset_m", 0, 10);
+    r.hover_yaw_rad = rd.number(s, w, "hover_yaw_rad", 0, kPi);
+    r.tilt_rad = rd.number(s, w, "tilt_rad", 0, kPi / 2);
+    r.speed_m_s = rd.number(s, w, "speed_m_s", 0, 10);
+    r.rate_rad_s = rd.number(s, w, "rate_rad_s", 0, 20);
+    r.motor_frac = rd.number(s, w, "motor_frac", 0, 1);
+    r.anchor_xy_m = rd.number(s, w, "anchor_xy_m", 0, 100);
+    r.altitude_m = rd.number(s, w, "altitude_m", kMinStartAltitudeM, 100);
+    r.altitude_jitter_m = rd.number(s, w, "altitude_jitter_m", 0, 10);
+  }
+  // physics
+  {
+    const json& p = j["physics"];
+    rd.keys(p, "physics", {"preset", "randomization_level", "randomization"});
+    sc.preset = rd.string(p, "physics", "preset");
+    try {
+      (void)physics::preset(sc.preset);
+    } catch (const std::invalid_argument& e) {
+      rd.fail("physics.preset", &p["preset"], e.what());
+    }
+    sc.randomization_level = rd.number(p, "physics", "randomization_level", 0, 1);
+    const json& d = p["randomization"];
+    const std::string w = "physics.randomization";
+    rd.keys(d, w, {"mass", "inertia", "motor_f_max", "motor_tau", "drag"});
+    sc.dr.mass = rd.number(d, w, "mass", 0, 0.5);
+    sc.dr.inertia = rd.number(d, w, "inertia", 0, 0.5);
+    sc.dr.motor_f_max = rd.number(d, w, "motor_f_max", 0, 0.5);
+    sc.dr.motor_tau = rd.number(d, w, "motor_tau", 0, 0.5);
+    sc.dr.drag = rd.number(d, w, "drag", 0, 0.5);
+  }
+  // observation noise
+  {
+    const json& n = j["observation_noise"];
+    const std::string w = "observation_noise";
+    rd.keys(n, w, {"enabled", "p_m", "v_m_s", "omega_rad_s", "R"});
+    sc.observation_noise = rd.boolean(n, w, "enabled");
+    sc.noise.p_m = rd.number(n, w, "p_m", 0, 1);
+    sc.noise.v_m_s = rd.number(n, w, "v_m_s", 0, 1);
+    sc.noise.omega_rad_s = rd.number(n, w, "omega_rad_s", 0, 1);
+    sc.noise.R = rd.number(n, w, "R", 0, 1);
+  }
+  return sc;
+}
+
+Scenario load_scenario(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ScenarioError(path + ": cannot open the scenario file");
+  std::ostringstream os;
+  os << in.rdbuf();
+  if (in.bad()) throw ScenarioError(path + ": read error");
+  return parse_scenario(os.str(), path);
+}
+
+}  // namespace gear::harness
