@@ -106,6 +106,7 @@ TEST(BatchSim, ClosedLoopIsSO2Equivariant) {
   BatchSim sim(2 * kPairs, 1, p);
   Rng rng(11);
   std::vector<Eigen::Matrix3d> Rz(kPairs);
+  std::vector<Eigen::Vector3d> start(kPairs);
   for (int j = 0; j < kPairs; ++j) {
     QuadState s;
     s.p_w = {rng.symmetric(1), rng.symmetric(1), 3 + rng.symmetric(0.5)};
@@ -122,6 +123,7 @@ TEST(BatchSim, ClosedLoopIsSO2Equivariant) {
     r.p_w = Rz[j] * s.p_w;
     r.v_w = Rz[j] * s.v_w;
     r.q_wb = Eigen::Quaterniond(yaw) * s.q_wb;  // body-frame ω_b and motors unchanged
+    start[j] = s.p_w;
     sim.reset(2 * j, p, s);
     sim.reset(2 * j + 1, p, r);
   }
@@ -140,7 +142,7 @@ TEST(BatchSim, ClosedLoopIsSO2Equivariant) {
     ASSERT_EQ(sim.status(2 * j + 1), ExitStatus::running);
     const QuadState& s = sim.state(2 * j);
     const QuadState& r = sim.state(2 * j + 1);
-    EXPECT_GT((s.p_w - sim.state(0).p_w).norm() + (s.p_w.z() - 3.0), -10.0);  // it flew
+    EXPECT_GT((s.p_w - start[j]).norm(), 0.3);  // it did fly somewhere
     EXPECT_LT((r.p_w - Rz[j] * s.p_w).norm(), 1e-3) << "pair " << j;
     EXPECT_LT((r.v_w - Rz[j] * s.v_w).norm(), 1e-2) << "pair " << j;
     EXPECT_LT((r.omega_b - s.omega_b).norm(), 1e-2) << "pair " << j;
