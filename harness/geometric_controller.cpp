@@ -54,17 +54,24 @@ GeometricController::GeometricController(const physics::QuadParams& nominal,
 
 void GeometricController::act(const Eigen::Ref<const Eigen::MatrixXf>& obs_in,
                               Eigen::Ref<Eigen::MatrixXf> action) const {
+  static_assert(obs::kActorDim == 27 && obs::kActionDim == 4, "message below");
   if (obs_in.rows() != obs::kActorDim || action.rows() != obs::kActionDim ||
-      action.cols() != obs_in.cols())
-    throw std::invalid_argument(
-        "GeometricController::act: obs must be " + std::to_string(obs::kActorDim) +
-        " x B and action " + std::to_string(obs::kActionDim) + " x B, got " +
-        std::to_string(obs_in.rows()) + " x " + std::to_string(obs_in.cols()) + " and " +
-        std::to_string(action.rows()) + " x " + std::to_string(action.cols()));
+      action.cols() != obs_in.cols()) {
+    std::string msg = "GeometricController::act: obs must be 27 x B and action 4 x B, got ";
+    msg += std::to_string(obs_in.rows());
+    msg += " x ";
+    msg += std::to_string(obs_in.cols());
+    msg += " and ";
+    msg += std::to_string(action.rows());
+    msg += " x ";
+    msg += std::to_string(action.cols());
+    throw std::invalid_argument(msg);
+  }
   for (Eigen::Index i = 0; i < obs_in.cols(); ++i) {
     float col[obs::kActorDim];
     for (int k = 0; k < obs::kActorDim; ++k) col[k] = obs_in(k, i);
-    action.col(i) = act_one(col).cast<float>();
+    const Eigen::Vector4d a = act_one(col);
+    for (int k = 0; k < obs::kActionDim; ++k) action(k, i) = static_cast<float>(a[k]);
   }
 }
 
@@ -135,7 +142,7 @@ Eigen::Vector4d GeometricController::act_one(const float* o) const {
       break;
     }
     case Task::flip: {
-      const double w = d.scalar, rf = task_.flip_radius_m;
+      const double w = d.scalar;
       // thrust only while the thrust axis points up, at m g π: a turn at constant rate
       // then keeps the altitude periodic (the up half reverses the vertical velocity
       // that the ballistic down half builds, for any rate), plus an altitude correction
