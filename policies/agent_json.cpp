@@ -1,0 +1,228 @@
+// Agent files: "GEARAGNT" magic, a little-endian uint64 header length, a JSON header
+// (format version, variant, AgentConfig, observation layout, parameter counts and block
+// names, normaliser statistics, Adam state), the float32 payload θ | Adam m | Adam v, and
+// a trailing FNV-1a 64 checksum of everything before it. The header makes a file
+// readable by people and checkable field by field; the checksum refuses corruption and
+// truncation; floats are stored as raw bytes so a reload is bit-identical.
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "harness/command.h"
+#include "harness/observation.h"
+#include "policies/agent_impl.h"
+
+namespace gear::policies {
+
+namespace obs = harness::obs;
+using nlohmann::json;
+
+namespace {
+
+constexpr char kMagic[8] = {'G', 'E', 'A', 'R', 'A', 'G', 'N', 'T'};
+constexpr int kFormatVersion = 1;
+
+std::uint64_t fnv1a(const std::string& bytes) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char ch : bytes) {
+    h ^= ch;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+void put_u64(std::string& out, std::uint64_t v) {
+  for (int i = 0; i < 8; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
+}
+std::uint64_t get_u64(const std::string& in, size_t at) {
+  std::uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(static_cast<unsigned char>(in[at + i])) << (8 * i);
+  return v;
+}
+
+json normalizer_json(const Normalizer& n) {
+  return {{"count", n.count()},
+          {"mean", std::vector<double>(n.mean().data(), n.mean().data() + n.mean().size())},
+          {"var", std::vector<double>(n.var().data(), n.var().data() + n.var().size())}};
+}
+
+[[noreturn]] void fail(const std::string& path, const std::string& what) {
+  throw std::runtime_error("agent file '" + path + "': " + what);
+}
+
+}  // namespace
+
+void to_json(json& j, const AgentConfig& c) {
+  j = {{"hidden", c.hidden},
+       {"layers", c.layers},
+       {"film_hidden", c.film_hidden},
+       {"init_log_std", c.init_log_std}};
+}
+
+void AgentImpl::save(const std::string& path) const {
+  json blocks = json::array();
+  for (const auto& b : actor_net().layout().blocks()) blocks.push_back("actor." + b.name);
+  for (const auto& b : critic_net().layout().blocks()) blocks.push_back("critic." + b.name);
+  json config;
+  to_json(config, config_);
+  const json header = {
+      {"format", "gear-agent"},
+      {"format_version", kFormatVersion},
+      {"variant", spec_.name},
+      {"config", config},
+      {"layout",
+       {{"actor_dim", obs::kActorDim},
+        {"critic_dim", obs::kCriticDim},
+        {"action_dim", obs::kActionDim},
+        {"task_count", harness::kTaskCount}}},
+      {"params",
+       {{"actor", actor_net().param_count()},
+        {"critic", critic_net().param_count()},
+        {"log_std", head().params},
+        {"total", theta_.size()},
+        {"blocks", blocks}}},
+      {"normalizer", {{"actor", normalizer_json(actor_norm_)}, {"critic", normalizer_json(critic_norm_)}}},
+      {"adam",
+       {{"step", adam_.steps()},
+        {"beta1", adam_.config().beta1},
+        {"beta2", adam_.config().beta2},
+        {"eps", adam_.config().eps}}},
+      {"payload", "float32 little-endian: theta, adam.m, adam.v"},
+  };
+  const std::string h = header.dump();
+  std::string bytes(kMagic, sizeof kMagic);
+  put_u64(bytes, h.size());
+  bytes += h;
+  const auto put_floats = [&](const Eigen::VectorXf& v) {
+    bytes.append(reinterpret_cast<const char*>(v.data()), sizeof(float) * v.size());
+  };
+  put_floats(theta_);
+  put_floats(adam_.m());
+  put_floats(adam_.v());
+  put_u64(bytes, fnv1a(bytes));
+  // write beside the target and rename, so a failed save never leaves a partial file
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw std::runtime_error("agent file '" + path + "': cannot open for writing");
+    f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    if (!f) {
+      std::remove(tmp.c_str());
+      throw std::runtime_error("agent file '" + path + "': write failed");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("agent file '" + path + "': cannot rename " + tmp);
+  }
+}
+
+std::unique_ptr<Agent> load_agent(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) fail(path, "cannot open");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string bytes = ss.str();
+  if (bytes.size() < sizeof kMagic + 16 || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
+    fail(path, "not a gear agent file (bad magic)");
+  const std::uint64_t stored_sum = get_u64(bytes, bytes.size() - 8);
+  if (fnv1a(bytes.substr(0, bytes.size() - 8)) != stored_sum)
+    fail(path, "checksum mismatch: the file is corrupted or truncated");
+  const std::uint64_t hlen = get_u64(bytes, sizeof kMagic);
+  const size_t h0 = sizeof kMagic + 8;
+  if (hlen > bytes.size() - h0 - 8) fail(path, "header length " + std::to_string(hlen) + " exceeds the file");
+  json h;
+  try {
+    h = json::parse(bytes.substr(h0, hlen));
+  } catch (const std::exception& e) {
+    fail(path, std::string("header is not valid JSON: ") + e.what());
+  }
+  try {
+    if (h.at("format") != "gear-agent") fail(path, "field 'format' is not \"gear-agent\"");
+    const int version = h.at("format_version").get<int>();
+    if (version != kFormatVersion)
+      fail(path, "field 'format_version' is " + std::to_string(version) + ", this build reads " +
+                     std::to_string(kFormatVersion));
+    const std::string variant = h.at("variant").get<std::string>();
+    const VariantSpec* spec = nullptr;
+    try {
+      spec = &variant_spec(variant);
+    } catch (const std::invalid_argument& e) {
+      fail(path, std::string("field 'variant': ") + e.what());
+    }
+    const auto& lay = h.at("layout");
+    const auto check_dim = [&](const char* key, int want) {
+      const int got = lay.at(key).get<int>();
+      if (got != want)
+        fail(path, std::string("field 'layout.") + key + "' is " + std::to_string(got) +
+                       ", this build uses " + std::to_string(want));
+    };
+    check_dim("actor_dim", obs::kActorDim);
+    check_dim("critic_dim", obs::kCriticDim);
+    check_dim("action_dim", obs::kActionDim);
+    check_dim("task_count", harness::kTaskCount);
+    AgentConfig cfg;
+    const auto& c = h.at("config");
+    cfg.hidden = c.at("hidden").get<int>();
+    cfg.layers = c.at("layers").get<int>();
+    cfg.film_hidden = c.at("film_hidden").get<int>();
+    cfg.init_log_std = c.at("init_log_std").get<double>();
+    std::unique_ptr<AgentImpl> a;
+    try {
+      a = std::make_unique<AgentImpl>(*spec, cfg);
+    } catch (const std::invalid_argument& e) {
+      fail(path, std::string("field 'config': ") + e.what());
+    }
+    const auto& p = h.at("params");
+    const auto check_count = [&](const char* key, long want) {
+      const long got = p.at(key).get<long>();
+      if (got != want)
+        fail(path, std::string("field 'params.") + key + "' is " + std::to_string(got) +
+                       ", variant " + variant + " with this config has " + std::to_string(want));
+    };
+    check_count("actor", a->actor_net().param_count());
+    check_count("critic", a->critic_net().param_count());
+    check_count("log_std", a->head().params);
+    check_count("total", a->theta().size());
+    const size_t n = static_cast<size_t>(a->theta().size());
+    const size_t payload = bytes.size() - h0 - hlen - 8;
+    if (payload != 3 * n * sizeof(float))
+      fail(path, "payload is " + std::to_string(payload) + " bytes, expected " +
+                     std::to_string(3 * n * sizeof(float)));
+    const char* data = bytes.data() + h0 + hlen;
+    std::memcpy(a->theta().data(), data, n * sizeof(float));
+    std::memcpy(a->adam().m().data(), data + n * sizeof(float), n * sizeof(float));
+    std::memcpy(a->adam().v().data(), data + 2 * n * sizeof(float), n * sizeof(float));
+    if (!a->theta().allFinite()) fail(path, "parameters contain non-finite values");
+    a->adam().set_steps(h.at("adam").at("step").get<std::int64_t>());
+    const auto load_norm = [&](const char* key, Normalizer& norm) {
+      const auto& j = h.at("normalizer").at(key);
+      const auto mean = j.at("mean").get<std::vector<double>>();
+      const auto var = j.at("var").get<std::vector<double>>();
+      try {
+        norm.set_state(j.at("count").get<double>(),
+                       Eigen::Map<const Eigen::VectorXd>(mean.data(), static_cast<Eigen::Index>(mean.size())),
+                       Eigen::Map<const Eigen::VectorXd>(var.data(), static_cast<Eigen::Index>(var.size())));
+      } catch (const std::invalid_argument& e) {
+        fail(path, std::string("field 'normalizer.") + key + "': " + e.what());
+      }
+    };
+    load_norm("actor", a->actor_normalizer());
+    load_norm("critic", a->critic_normalizer());
+    return a;
+  } catch (const json::exception& e) {
+    fail(path, std::string("header field missing or of the wrong type: ") + e.what());
+  }
+}
+
+std::unique_ptr<Agent> load_agent(const std::string& path, const std::string& expected_variant) {
+  auto a = load_agent(path);
+  if (a->variant() != expected_variant)
+    fail(path, "holds variant '" + a->variant() + "', expected '" + expected_variant + "'");
+  return a;
+}
+
+}  // namespace gear::policies

@@ -1,0 +1,47 @@
+// FiLM (feature-wise linear modulation): y = x ⊙ γ(c) + β(c) with γ = 1 + Δγ. The
+// generator maps the command c through one tanh hidden layer to [Δγ; β] for every
+// modulated feature; its output layer starts at zero, so a fresh FiLM is the identity and
+// training starts from the unconditioned backbone.
+#pragma once
+#include <string>
+
+#include "policies/layers.h"
+
+namespace gear::policies {
+
+template <class T>
+using MRef = Eigen::Ref<Mat<T>>;
+
+template <class T>
+struct FilmGenerator {
+  int cond_dim = 0;
+  int hidden = 0;
+  int out_dim = 0;  // number of generated scalars per column (Δγ's and β's)
+  Dense<T> l1, l2;
+
+  struct Cache {
+    Mat<T> h;   // tanh hidden
+    Mat<T> g;   // generated [Δγ; β], out_dim × B
+    Mat<T> dh;  // backward scratch
+  };
+
+  FilmGenerator() = default;
+  FilmGenerator(ParamLayout& layout, const std::string& name, int cond, int hidden_dim,
+                int out);
+  // hidden layer N(0, 1/in); output layer zero (FiLM starts as identity)
+  void init(T* theta, Rng& rng) const;
+  void forward(const T* theta, const CRef<T>& c, Cache& cache) const;
+  // dg: dL/d[Δγ; β] (out_dim × B); accumulates parameter gradients; writes dL/dc if asked
+  void backward(const T* theta, const CRef<T>& c, const CRef<T>& dg, Cache& cache, T* grad,
+                Mat<T>* dc) const;
+};
+
+// y = x ⊙ (1 + dgamma) + beta, all shaped like x
+template <class T>
+void film_forward(const CRef<T>& x, const CRef<T>& dgamma, const CRef<T>& beta, MRef<T> y);
+// from dy: dL/dΔγ = dy ⊙ x, dL/dβ = dy, and (when dx is given) dL/dx = dy ⊙ (1 + Δγ)
+template <class T>
+void film_backward(const CRef<T>& x, const CRef<T>& dgamma, const CRef<T>& dy,
+                   MRef<T> d_dgamma, MRef<T> d_beta, Mat<T>* dx);
+
+}  // namespace gear::policies
