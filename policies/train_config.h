@@ -1,0 +1,83 @@
+// Everything a PPO training run depends on (SPEC §7), as one plain struct read from JSON
+// (policies/train_config_json.cpp). Defaults are ours; where the paper states a value it
+// is noted ("paper:"). The paper gives only: PPO, 2048 parallel environments, noisy actor
+// / clean critic observations, per-episode randomisation with a widening curriculum, and
+// termination below a safety altitude or at the horizon. Everything else follows
+// rl_games' IsaacGym PPO defaults, scaled to this CPU.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "harness/command.h"
+#include "harness/train_tasks.h"
+#include "policies/agent.h"
+#include "policies/ppo_math.h"
+
+namespace gear::policies {
+
+struct TrainConfigError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct PpoConfig {
+  int n_envs = 2048;         // parallel environments (paper: 2048)
+  int rollout_steps = 32;    // policy steps per env per iteration (rl_games horizon_length)
+  int epochs = 4;            // passes over each rollout (rl_games mini_epochs)
+  int minibatches = 4;       // minibatches per epoch (n_envs·rollout_steps divisible by it)
+  std::array<double, harness::kTaskCount> gamma{0.99, 0.99, 0.99, 0.99};  // per task
+  double lambda = 0.95;      // GAE λ (rl_games tau)
+  PpoLossConfig loss;        // clip, value clip, coefficients (policies/ppo_math.h)
+  double max_grad_norm = 1.0;  // global gradient-norm clip over actor and critic
+  bool normalize_value = true;  // per-task running mean/std of value targets (one per head)
+  double reward_scale = 1.0;  // rewards × this before GAE (logs show unscaled returns)
+};
+
+// level(progress) = start + (end − start) · min(1, progress / ramp_fraction), with
+// progress = env steps / total steps; VecEnv::set_curriculum at every iteration
+struct CurriculumConfig {
+  double start = 0.2;        // level at step 0 (paper: ranges "expand progressively")
+  double end = 1.0;          // level reached after ramp_fraction of the run
+  double ramp_fraction = 0.5;
+};
+
+struct TrainConfig {
+  std::uint64_t seed = 1;
+  int threads = 2;                     // rollout + update worker threads (and VecEnv's)
+  std::int64_t total_steps = 200'000'000;  // env steps (policy steps summed over envs)
+  int log_every = 1;                   // iterations per train_log.csv row
+  int checkpoint_every = 100;          // iterations per checkpoint (and env restart)
+  PpoConfig ppo;
+  LrConfig lr;
+  CurriculumConfig curriculum;
+  harness::TrainTasks tasks;           // weights, commands, starts, noise, randomisation
+  std::string preset = "gear_fpv";     // tasks.nominal = physics::preset(preset)
+  AgentConfig agent;                   // network sizes (policies/agent.h)
+
+  std::int64_t steps_per_iteration() const {
+    return static_cast<std::int64_t>(ppo.n_envs) * ppo.rollout_steps;
+  }
+};
+
+// throws TrainConfigError naming the field and value
+void validate(const TrainConfig& c);
+
+// curriculum level at a given progress ∈ [0, 1]
+double curriculum_level(const CurriculumConfig& c, double progress);
+
+// restrict training to a subset of tasks: the others get weight 0 (an empty list or a
+// weight that ends up all zero throws TrainConfigError)
+void restrict_tasks(TrainConfig& c, const std::vector<harness::Task>& tasks);
+// "hover,flip" -> tasks; throws TrainConfigError on an unknown name
+std::vector<harness::Task> parse_task_list(const std::string& csv);
+
+// JSON (policies/train_config_json.cpp). Loading is strict: unknown keys, wrong types and
+// out-of-range values throw TrainConfigError naming the file and the key path; missing
+// keys keep their defaults. Saving writes every field (the resolved config).
+TrainConfig load_train_config(const std::string& path);
+TrainConfig train_config_from_json_text(const std::string& text, const std::string& source);
+std::string train_config_to_json_text(const TrainConfig& c);
+
+}  // namespace gear::policies

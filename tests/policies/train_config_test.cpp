@@ -1,0 +1,144 @@
+// Tests of policies/train_config(.cpp, _json.cpp): JSON round trip of every field, the
+// strict loader's messages (file + key path), validation, curriculum schedule, --tasks,
+// and that the shipped configs load.
+#include "policies/train_config.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace gear::policies {
+namespace {
+
+std::string error_of(const std::string& text) {
+  try {
+    train_config_from_json_text(text, "cfg.json");
+  } catch (const TrainConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(TrainConfig, RoundTripsEveryField) {
+  TrainConfig c;
+  c.seed = 123456789012345ull;
+  c.threads = 3;
+  c.total_steps = 987654321;
+  c.log_every = 3;
+  c.checkpoint_every = 9;
+  c.ppo.n_envs = 96;
+  c.ppo.rollout_steps = 8;
+  c.ppo.epochs = 3;
+  c.ppo.minibatches = 6;
+  c.ppo.gamma = {0.9, 0.91, 0.92, 0.93};
+  c.ppo.lambda = 0.9;
+  c.ppo.loss.clip = 0.3;
+  c.ppo.loss.value_clip = 0.0;
+  c.ppo.loss.value_coef = 0.7;
+  c.ppo.loss.entropy_coef = 0.002;
+  c.ppo.loss.bounds_coef = 0.01;
+  c.ppo.loss.bound = 1.2;
+  c.ppo.max_grad_norm = 0.5;
+  c.ppo.normalize_value = false;
+  c.ppo.reward_scale = 0.1;
+  c.lr.schedule = LrSchedule::linear;
+  c.lr.initial = 1e-3;
+  c.lr.min = 1e-5;
+  c.lr.max = 2e-3;
+  c.lr.kl_target = 0.01;
+  c.lr.factor = 1.2;
+  c.curriculum = {0.1, 0.9, 0.3};
+  c.tasks.weight = {1, 2, 3, 4};
+  c.tasks.cmd[1] = {3, 7};
+  c.tasks.dr.mass = 0.05;
+  c.tasks.noise.p_m = 0.03;
+  c.tasks.start.tilt_rad = 0.4;
+  c.tasks.task_params.flip_radius_m = 0.7;
+  c.preset = "crazyflie";
+  c.agent.hidden = 32;
+  c.agent.layers = 3;
+  c.agent.film_hidden = 16;
+  c.agent.init_log_std = -1.0;
+  const std::string text = train_config_to_json_text(c);
+  const TrainConfig back = train_config_from_json_text(text, "x.json");
+  EXPECT_EQ(train_config_to_json_text(back), text);
+  EXPECT_EQ(back.seed, c.seed);
+  EXPECT_EQ(back.ppo.gamma[3], 0.93);
+  EXPECT_EQ(back.lr.schedule, LrSchedule::linear);
+  EXPECT_EQ(back.tasks.nominal.name, "crazyflie");
+  EXPECT_EQ(back.tasks.cmd[1].hi, 7.0);
+}
+
+TEST(TrainConfig, MissingKeysKeepDefaults) {
+  const TrainConfig c = train_config_from_json_text(R"({"ppo": {"gamma": 0.97}})", "cfg.json");
+  const TrainConfig d;
+  for (double g : c.ppo.gamma) EXPECT_EQ(g, 0.97);
+  EXPECT_EQ(c.ppo.n_envs, d.ppo.n_envs);
+  EXPECT_EQ(c.lr.initial, d.lr.initial);
+}
+
+TEST(TrainConfig, StrictLoaderNamesFileAndKey) {
+  EXPECT_NE(error_of(R"({"ppo": {"epochz": 3}})").find("cfg.json: ppo.epochz: unknown key"),
+            std::string::npos)
+      << error_of(R"({"ppo": {"epochz": 3}})");
+  EXPECT_NE(error_of(R"({"bogus": 1})").find("cfg.json: bogus: unknown key"), std::string::npos);
+  EXPECT_NE(error_of(R"({"ppo": {"epochs": 2.5}})").find("ppo.epochs: must be an integer"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"ppo": {"lambda": 1.5}})").find("ppo.lambda: value 1.5 outside [0, 1]"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"ppo": {"gamma": {"hover": 0.9, "hoover": 0.9}}})")
+                .find("ppo.gamma.hoover: unknown key"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"lr": {"schedule": "cosine"}})").find("lr.schedule: \"cosine\" is not one of"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"tasks": {"commands": {"flip": [6, 4]}}})").find("tasks.commands.flip: lo 6 > hi 4"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"tasks": {"preset": "jumbo"}})").find("tasks.preset"), std::string::npos);
+  EXPECT_NE(error_of(R"({"ppo": {"n_envs": 10, "rollout_steps": 3, "minibatches": 4}})")
+                .find("ppo.minibatches: 4 does not divide"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"tasks": {"weights": 0}})").find("tasks.weights: all zero"), std::string::npos);
+  EXPECT_NE(error_of("{not json").find("cfg.json: not valid JSON"), std::string::npos);
+  EXPECT_NE(error_of(R"({"agent": {"hidden": "big"}})").find("agent.hidden: must be an integer"),
+            std::string::npos);
+  try {
+    load_train_config("/nonexistent/dir/x.json");
+    FAIL() << "no throw";
+  } catch (const TrainConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/x.json"), std::string::npos);
+  }
+}
+
+TEST(TrainConfig, CurriculumWidensWithProgress) {
+  CurriculumConfig c{0.2, 1.0, 0.5};
+  EXPECT_DOUBLE_EQ(curriculum_level(c, 0.0), 0.2);
+  EXPECT_DOUBLE_EQ(curriculum_level(c, 0.25), 0.6);
+  EXPECT_DOUBLE_EQ(curriculum_level(c, 0.5), 1.0);
+  EXPECT_DOUBLE_EQ(curriculum_level(c, 0.9), 1.0);
+  c.ramp_fraction = 0.0;
+  EXPECT_DOUBLE_EQ(curriculum_level(c, 0.0), 1.0);
+}
+
+TEST(TrainConfig, TaskRestriction) {
+  TrainConfig c;
+  restrict_tasks(c, parse_task_list("hover,roll"));
+  EXPECT_EQ(c.tasks.weight[0], 1.0);
+  EXPECT_EQ(c.tasks.weight[1], 0.0);
+  EXPECT_EQ(c.tasks.weight[2], 1.0);
+  EXPECT_EQ(c.tasks.weight[3], 0.0);
+  EXPECT_THROW(parse_task_list("hover,loop"), TrainConfigError);
+  EXPECT_THROW(parse_task_list(""), TrainConfigError);
+  TrainConfig d;
+  d.tasks.weight = {0, 1, 1, 1};
+  EXPECT_THROW(restrict_tasks(d, {harness::Task::hover}), TrainConfigError);
+}
+
+TEST(TrainConfig, ShippedConfigsLoad) {
+  for (const char* name : {"gear.json", "hover_smoke.json"}) {
+    const std::string path = std::string(GEAR_SOURCE_DIR) + "/policies/configs/" + name;
+    EXPECT_NO_THROW(load_train_config(path)) << path;
+  }
+}
+
+}  // namespace
+}  // namespace gear::policies

@@ -1,0 +1,151 @@
+// Tests of policies/trainer: a short hover training run whose return rises (the tiny
+// policies/configs/hover_smoke.json), determinism for a seed and thread count, a
+// different seed giving different rows, and resume from a checkpoint reproducing the
+// uninterrupted run's rows exactly (all columns but the timing ones).
+#include "policies/trainer.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace gear::policies {
+namespace {
+
+const char* kVariant = "mlp-multihead-film";
+
+TrainConfig smoke_config() {
+  return load_train_config(std::string(GEAR_SOURCE_DIR) + "/policies/configs/hover_smoke.json");
+}
+
+// a yet smaller config for the exactness tests: only the rows matter, not learning
+TrainConfig tiny_config() {
+  TrainConfig c = smoke_config();
+  c.ppo.n_envs = 64;
+  c.ppo.rollout_steps = 8;
+  c.ppo.minibatches = 2;
+  c.ppo.epochs = 2;
+  c.total_steps = 64 * 8 * 6;
+  c.checkpoint_every = 2;
+  return c;
+}
+
+std::unique_ptr<Trainer> fresh(const TrainConfig& c) {
+  return std::make_unique<Trainer>(c, make_agent(kVariant, c.agent, c.seed));
+}
+
+// the row without its timing columns
+std::string deterministic(const TrainLogRow& r) {
+  const std::vector<std::string> cols = train_log_columns();
+  std::stringstream ss(format_train_log_row(r));
+  std::string cell, out;
+  for (const std::string& name : cols) {
+    std::getline(ss, cell, ',');
+    if (!is_timing_column(name)) out += name + "=" + cell + " ";
+  }
+  return out;
+}
+
+TEST(Trainer, LogHeaderMatchesRows) {
+  const TrainLogRow r;
+  const std::string h = train_log_header(), row = format_train_log_row(r);
+  EXPECT_EQ(std::count(h.begin(), h.end(), ','), std::count(row.begin(), row.end(), ','));
+  EXPECT_EQ(h.rfind("iteration,steps,wall_s,sps,", 0), 0u);
+  EXPECT_NE(h.find("hover_return"), std::string::npos);
+  EXPECT_NE(h.find("rotate_success"), std::string::npos);
+}
+
+TEST(Trainer, HoverSmokeReturnRises) {
+  const TrainConfig c = smoke_config();
+  auto t = fresh(c);
+  while (!t->done()) t->iterate();
+  const auto& log = t->log();
+  ASSERT_GE(log.size(), 10u);
+  // mean per-episode hover return over the first and the last few rows
+  auto mean_ret = [&](std::size_t b, std::size_t e) {
+    double s = 0, n = 0;
+    for (std::size_t i = b; i < e; ++i) {
+      if (log[i].episodes[0] > 0) {
+        s += log[i].ret[0] * double(log[i].episodes[0]);
+        n += double(log[i].episodes[0]);
+      }
+    }
+    return n > 0 ? s / n : 0.0;
+  };
+  // the first rows hold no finished episode when nothing crashes before the horizon
+  std::size_t b = 0;
+  while (b < log.size() && log[b].episodes[0] == 0) ++b;
+  const std::size_t k = 4;
+  ASSERT_LT(b + 2 * k, log.size());
+  const double first = mean_ret(b, b + k), last = mean_ret(log.size() - k, log.size());
+  std::cout << "hover smoke: " << log.size() << " rows, return " << first << " -> " << last
+            << ", sps " << log.back().sps << "\n";
+  EXPECT_GT(last, 1.3 * first) << "first " << first << " last " << last;
+  for (const auto& r : log) {
+    EXPECT_TRUE(std::isfinite(r.policy_loss));
+    EXPECT_TRUE(std::isfinite(r.value_loss));
+    EXPECT_GT(r.lr, 0.0);
+  }
+}
+
+TEST(Trainer, SameSeedSameThreadsSameRows) {
+  const TrainConfig c = tiny_config();
+  auto a = fresh(c), b = fresh(c);
+  for (int i = 0; i < 3; ++i) {
+    a->iterate();
+    b->iterate();
+  }
+  ASSERT_EQ(a->log().size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(deterministic(a->log()[i]), deterministic(b->log()[i]));
+
+  TrainConfig d = c;
+  d.seed = c.seed + 1;
+  auto other = fresh(d);
+  for (int i = 0; i < 3; ++i) other->iterate();
+  EXPECT_NE(deterministic(a->log()[2]), deterministic(other->log()[2]));
+}
+
+TEST(Trainer, ResumeGivesTheUninterruptedRows) {
+  const TrainConfig c = tiny_config();
+  const std::string dir = std::string(GEAR_BINARY_DIR) + "/trainer_test_ckpt";
+  std::filesystem::remove_all(dir);
+
+  auto whole = fresh(c);
+  while (!whole->done()) whole->iterate();  // 6 iterations, segments at 0, 2, 4
+
+  auto part = fresh(c);
+  part->iterate();
+  part->iterate();
+  ASSERT_TRUE(part->at_segment_start());
+  part->save_checkpoint(dir);
+  part->iterate();  // work past the checkpoint that the "interruption" throws away
+  part.reset();
+
+  auto resumed = Trainer::resume(c, dir);
+  EXPECT_EQ(resumed->iteration(), 2);
+  EXPECT_EQ(resumed->log().size(), 2u);
+  while (!resumed->done()) resumed->iterate();
+  ASSERT_EQ(resumed->log().size(), whole->log().size());
+  for (std::size_t i = 0; i < whole->log().size(); ++i) {
+    EXPECT_EQ(deterministic(resumed->log()[i]), deterministic(whole->log()[i])) << "row " << i;
+  }
+
+  // a different config is refused, naming the field
+  TrainConfig other = c;
+  other.ppo.epochs = 3;
+  try {
+    Trainer::resume(other, dir);
+    FAIL() << "resume with another config did not throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("ppo.epochs"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace gear::policies
