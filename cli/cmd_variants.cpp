@@ -1,11 +1,23 @@
-// placeholder until this subcommand lands; it refuses to run rather than pretend
-#include <stdexcept>
+// gear variants: the ablation variants (SPEC §6), the ten Table I rows first, then extras.
+#include <iomanip>
+#include <iostream>
 
 #include "cli/commands.h"
+#include "policies/agent.h"
 
 namespace gear::cli {
 void add_variants(CLI::App& app) {
-  auto* cmd = app.add_subcommand("variants", "(not built yet)");
-  cmd->callback([] { throw std::runtime_error("'variants' is not implemented yet"); });
+  auto* cmd = app.add_subcommand("variants", "list the network variants (SPEC §6)");
+  cmd->callback([] {
+    bool extras = false;
+    std::cout << "Table I variants:\n";
+    for (const auto& v : policies::variants()) {
+      if (!v.in_paper && !extras) {
+        std::cout << "extras:\n";
+        extras = true;
+      }
+      std::cout << "  " << std::left << std::setw(26) << v.name << v.description << "\n";
+    }
+  });
 }
 }  // namespace gear::cli
