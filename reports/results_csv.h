@@ -1,0 +1,13 @@
+// results.csv: one row per variant × task × split (SPEC §8), the same numbers as
+// results.json for spreadsheets and plotting scripts.
+#pragma once
+#include <string>
+
+#include "reports/eval_report.h"
+
+namespace gear::reports {
+
+// header + rows, RFC 4180 quoting where a field needs it
+std::string results_csv(const EvalReport& report);
+
+}  // namespace gear::reports

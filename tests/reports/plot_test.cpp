@@ -1,0 +1,82 @@
+// Tests reports/plot.cpp by pixels: lines land where the data maps, spans tint their
+// strip only, equal aspect keeps a circle round, and unwritable paths fail loudly.
+#include "reports/plot.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace gear::reports::plot {
+namespace {
+
+// count of pixels close to colour c inside r
+int count_colour(const cv::Mat& img, const cv::Rect& r, Color c, int tol = 40) {
+  int n = 0;
+  for (int y = r.y; y < r.y + r.height; ++y)
+    for (int x = r.x; x < r.x + r.width; ++x) {
+      const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
+      if (std::abs(p[0] - c[0]) + std::abs(p[1] - c[1]) + std::abs(p[2] - c[2]) < tol) ++n;
+    }
+  return n;
+}
+
+TEST(Plot, DiagonalLineRisesLeftToRight) {
+  cv::Mat img = figure(400, 300);
+  Axes ax;
+  const Color red{0, 0, 255};
+  ax.line({0, 1}, {0, 1}, {red, 2}, "diag");
+  ax.xlim(0, 1);
+  ax.ylim(0, 1);
+  ax.legend(Corner::none);
+  ax.draw(img, cv::Rect(0, 0, 400, 300));
+  // the plot area spans most of the figure; the line passes bottom-left to top-right
+  const int bl = count_colour(img, cv::Rect(60, 180, 120, 70), red);
+  const int tr = count_colour(img, cv::Rect(250, 20, 130, 80), red);
+  const int tl = count_colour(img, cv::Rect(60, 20, 120, 80), red);
+  EXPECT_GT(bl, 20);
+  EXPECT_GT(tr, 20);
+  EXPECT_EQ(tl, 0);
+}
+
+TEST(Plot, SpanTintsOnlyItsStrip) {
+  cv::Mat img = figure(400, 300);
+  Axes ax;
+  const Color green{0, 200, 0};
+  ax.line({0, 10}, {0, 0}, {kBlack, 1});
+  ax.span_x(4, 6, green, 1.0);
+  ax.xlim(0, 10);
+  ax.ylim(-1, 1);
+  ax.legend(Corner::none);
+  ax.draw(img, cv::Rect(0, 0, 400, 300));
+  // the plot area is x in [62, 386): x = 5 maps near its middle, x = 1 near the left
+  EXPECT_GT(count_colour(img, cv::Rect(215, 100, 10, 10), green), 50);
+  EXPECT_EQ(count_colour(img, cv::Rect(80, 100, 10, 10), green), 0);
+}
+
+TEST(Plot, EqualAspectKeepsCirclesRound) {
+  cv::Mat img = figure(600, 300);
+  Axes ax;
+  std::vector<double> x, y;
+  for (int i = 0; i <= 200; ++i) {
+    x.push_back(std::cos(0.0314159 * i));
+    y.push_back(std::sin(0.0314159 * i));
+  }
+  const Color blue{255, 0, 0};
+  ax.line(x, y, {blue, 1});
+  ax.equal_aspect();
+  ax.legend(Corner::none);
+  ax.draw(img, cv::Rect(0, 0, 600, 300));
+  cv::Mat mask;
+  cv::inRange(img, cv::Scalar(200, 0, 0), cv::Scalar(255, 90, 90), mask);
+  const cv::Rect box = cv::boundingRect(mask);
+  ASSERT_GT(box.height, 100);
+  EXPECT_NEAR(double(box.width) / box.height, 1.0, 0.05);
+}
+
+TEST(Plot, UnwritablePathThrows) {
+  EXPECT_THROW(save_png(figure(10, 10), "/nonexistent-dir/x.png"), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace gear::reports::plot
