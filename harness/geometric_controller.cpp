@@ -83,6 +83,14 @@ Eigen::Vector4d GeometricController::act_one(const float* o) const {
   const Eigen::Vector3d up = d.R_rel.col(2);
   const Eigen::Vector3d head = d.R_rel.col(0);  // maneuver heading / roll axis / to centre
   const Eigen::Vector3d lat = d.R_rel.col(1);   // plane normal / rotate tangent
+  // world up in body a little ahead (motor lag + half a step) while spinning at `rate`:
+  // thrust switched on by the present attitude would arrive rotated by the lag
+  const double lead_s = nominal_.dynamics.motor_tau_s + 0.5 * nominal_.control.policy_dt_s;
+  auto up_ahead = [&](const Eigen::Vector3d& rate) {
+    const double w = rate.norm();
+    if (w < 1e-9) return up;
+    return Eigen::Vector3d(Eigen::AngleAxisd(-w * lead_s, rate / w) * up);
+  };
 
   // desired force f_b (body) → collective thrust along the current axis + rate command
   // that tilts towards f_b and turns the heading onto `heading`
@@ -132,9 +140,9 @@ Eigen::Vector4d GeometricController::act_one(const float* o) const {
       const double a_max = std::sqrt(std::max(0.0, a_total * a_total - (g + a_z) * (g + a_z)));
       // radial first (centripetal for the speed actually flown), then tangential
       const double drag = nominal_.dynamics.drag_n_s_per_m.x() / m;
-      double a_rad = v_t * v_t / r + k_.kp_xy_1_s2 * d.p.dot(head) + k_.kd_xy_1_s * d.v.dot(head);
+      double a_rad = v_t * v_t / r + k_.kp_rot_1_s2 * d.p.dot(head) + k_.kd_rot_1_s * d.v.dot(head);
       a_rad = clamp_abs(a_rad, a_max);
-      double a_tan = k_.kd_xy_1_s * d.v.dot(lat) + drag * v_t;
+      double a_tan = k_.kd_rot_1_s * d.v.dot(lat) + drag * v_t;
       a_tan = clamp_abs(a_tan, std::sqrt(std::max(0.0, a_max * a_max - a_rad * a_rad)));
       const Eigen::Vector3d f_b = m * (a_rad * head + a_tan * lat + (a_z + g) * up);
       // the heading to the centre turns at −v_t / r about world up
@@ -146,11 +154,11 @@ Eigen::Vector4d GeometricController::act_one(const float* o) const {
       // thrust only while the thrust axis points up, at m g π: a turn at constant rate
       // then keeps the altitude periodic (the up half reverses the vertical velocity
       // that the ballistic down half builds, for any rate), plus an altitude correction
-      const double c = up.z();
-      double a = 0.0;
-      if (c > 0) a = g * kPi + k_.flip_kp_1_s2 * d.p.dot(up) + k_.flip_kd_1_s * d.v.dot(up);
-      thrust = std::clamp(m * a, 0.0, f_max);
       rate = Eigen::Vector3d(k_.k_align_1_s * lat.z(), -w, -k_.k_align_1_s * lat.x());
+      const double c = up_ahead(rate).z();
+      double a = 0.0;
+      if (c > 0) a = k_.flip_boost * g * kPi + k_.flip_kp_1_s2 * d.p.dot(up) + k_.flip_kd_1_s * d.v.dot(up);
+      thrust = std::clamp(m * a, 0.0, f_max);
       break;
     }
     case Task::roll: {
@@ -164,7 +172,7 @@ Eigen::Vector4d GeometricController::act_one(const float* o) const {
           std::min(task_.roll_rate_rad_s, task_.roll_brake_1_s * kTwoPi * std::abs(n));
       rate = Eigen::Vector3d(n > 0 ? w_roll : -w_roll, -k_.k_align_1_s * head.z(),
                              k_.k_align_1_s * head.y());
-      const double c = up.z();
+      const double c = up_ahead(rate).z();
       if (c > k_.roll_min_cos) {
         const double a_z = k_.kp_z_1_s2 * d.p.dot(up) + k_.kd_z_1_s * d.v.dot(up);
         thrust = std::clamp(m * (g + a_z) / c, 0.0, f_max);

@@ -36,15 +36,18 @@ struct GeometricGains {
   double kp_z_1_s2 = 25.0;       // vertical position gain (high: thrust acts directly)
   double kd_z_1_s = 10.0;        // vertical velocity gain
   double a_xy_max_m_s2 = 15.0;   // horizontal acceleration bound (hover)
-  double k_tilt_1_s = 10.0;      // tilt error → roll/pitch rate
+  double kp_rot_1_s2 = 16.0;     // rotate radial position gain (stiff: thrust-scale errors
+  double kd_rot_1_s = 8.0;       //   of a randomised drone load the radial loop by v²/r)
+  double k_tilt_1_s = 15.0;      // tilt error → roll/pitch rate
   double k_yaw_1_s = 4.0;        // heading error → yaw rate
   double yaw_rate_max_rad_s = 6.0;
   double thrust_margin = 0.95;   // share of f_max the acceleration budget assumes
   double flip_kp_1_s2 = 3.0;     // flip altitude gain (while the thrust axis points up)
   double flip_kd_1_s = 0.0;      // flip vertical velocity gain
+  double flip_boost = 1.2;       // flip: × m g π, covers drag and a heavier/weaker drone
   double k_align_1_s = 8.0;      // flip/roll: keeps the rotation axis on the plane axis
   double roll_handover_rad = 1.5707963267948966;  // roll: hover law within this of the end
-  double roll_min_cos = 0.3;     // roll: hold altitude only while cos φ above this
+  double roll_min_cos = 0.0;     // roll: hold altitude only while cos φ above this
   double roll_idle_frac = 0.05;  // roll: thrust share of f_max while inverted
 };
 

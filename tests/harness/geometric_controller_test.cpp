@@ -38,6 +38,11 @@ Summary fly(const std::string& file, int threads, int episodes = -1) {
     s.error += e.error;
     ++s.exits[e.exit];
   }
+  if (std::getenv("GEAR_VERBOSE"))
+    for (const EpisodeResult& e : r.episodes)
+      if (!e.success)
+        std::printf("  failed episode %d cmd %.3f exit %s error %.3f steps %d\n", e.index,
+                    e.cmd.scalar, std::string(to_string(e.exit)).c_str(), e.error, e.steps);
   s.success /= r.episodes.size();
   s.error /= r.episodes.size();
   s.steps = r.env_steps;
