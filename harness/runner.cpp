@@ -1,7 +1,8 @@
-// Episode runner (harness/runner.h): a batch of slots over BatchSim; each slot runs
-// episodes one after another, taking the next episode index in slot order when its
-// episode ends. Episode i's draws come from Rng::stream(seed, i) only, and the policy acts
-// column by column, so results are the same for any thread count or batch size.
+// Episode runner (harness/runner.h): a batch of B slots over BatchSim; slot s runs
+// episodes s, s + B, s + 2B, ... one after another. Episode i's draws come from
+// Rng::stream(seed, i) only and the policy acts column by column, so results are the same
+// for any thread count or batch size. Per policy step: one physics step and one parallel
+// region (task update, restarts, observation, policy, action mapping).
 #include "harness/runner.h"
 
 #include <algorithm>
@@ -51,15 +52,15 @@ RunResult run_scenario(const Scenario& sc, const Policy& policy, const RunOption
   RunResult res;
   res.episodes.resize(n_eps);
   std::vector<EnvCore> cores(B);
-  std::vector<int> episode_of(B, -1);  // -1: idle (no episodes left)
-  std::vector<std::uint8_t> ended(B, 0);
+  // slot s runs episodes s, s + B, s + 2B, ...: a fixed assignment, so slots can start
+  // their next episode inside the parallel region; -1: no episodes left
+  std::vector<int> episode_of(B, -1);
+  std::vector<long long> slot_steps(B, 0);
   Eigen::MatrixXf obs_m = Eigen::MatrixXf::Zero(obs::kActorDim, B);
   Eigen::MatrixXf act_m = Eigen::MatrixXf::Zero(obs::kActionDim, B);
   Eigen::Matrix4Xd phys = Eigen::Matrix4Xd::Zero(4, B);
-  int next = 0;
 
-  auto start = [&](int slot) {
-    const int i = next++;
+  auto start = [&](int slot, int i) {
     Rng rng = Rng::stream(sc.seed, static_cast<std::uint64_t>(i));
     const EpisodeSpec spec = draw_episode(sc, nominal, rng);
     sim.reset(slot, spec.params, spec.start);
@@ -71,34 +72,35 @@ RunResult run_scenario(const Scenario& sc, const Policy& policy, const RunOption
     r.in_distribution = in_distribution(sc, spec.cmd.scalar);
     if (i < opt.record_trajectories) r.trajectory.reserve(cores[slot].horizon_steps() + 1);
   };
-  for (int s = 0; s < B; ++s) start(s);
-
-  int active = B;
-  while (active > 0) {
-    // observe, act (column slices per worker), map to physical actions
-    sim.parallel_for([&](int b, int e) {
-      for (int s = b; s < e; ++s)
-        if (episode_of[s] >= 0)
-          cores[s].observe(sim.state(s), nominal, noise, obs_m.col(s).data(), nullptr);
-      policy.act(obs_m.middleCols(b, e - b), act_m.middleCols(b, e - b));
-      for (int s = b; s < e; ++s) {
-        if (episode_of[s] < 0) {
-          phys.col(s).setZero();  // idle slot: falls out of the simulation
-          continue;
-        }
-        cores[s].set_action(act_m.col(s).cast<double>());
-        phys.col(s) = physical_action(cores[s].action(), sim.params(s));
-        const int i = episode_of[s];
-        if (i < opt.record_trajectories)
-          res.episodes[i].trajectory.push_back(
-              sample_of(cores[s], sim.state(s), cores[s].steps(), dt));
+  // observe, act on this worker's columns, map to physical actions
+  auto observe_act = [&](int b, int e) {
+    for (int s = b; s < e; ++s)
+      if (episode_of[s] >= 0)
+        cores[s].observe(sim.state(s), nominal, noise, obs_m.col(s).data(), nullptr);
+    policy.act(obs_m.middleCols(b, e - b), act_m.middleCols(b, e - b));
+    for (int s = b; s < e; ++s) {
+      if (episode_of[s] < 0) {
+        phys.col(s).setZero();  // idle slot: falls out of the simulation
+        continue;
       }
-    });
+      cores[s].set_action(act_m.col(s).cast<double>());
+      phys.col(s) = physical_action(cores[s].action(), sim.params(s));
+      const int i = episode_of[s];
+      if (i < opt.record_trajectories)
+        res.episodes[i].trajectory.push_back(
+            sample_of(cores[s], sim.state(s), cores[s].steps(), dt));
+    }
+  };
+
+  sim.parallel_for([&](int b, int e) {
+    for (int s = b; s < e; ++s) start(s, s);
+    observe_act(b, e);
+  });
+  for (;;) {
     sim.step(phys);
-    // task update and episode ends
+    // task update, episode ends and restarts, next actions: one parallel region
     sim.parallel_for([&](int b, int e) {
       for (int s = b; s < e; ++s) {
-        ended[s] = 0;
         if (episode_of[s] < 0) continue;
         const physics::QuadState& st = sim.state(s);
         const StepOutcome out = cores[s].after_step(st, sim.status(s));
@@ -111,21 +113,18 @@ RunResult run_scenario(const Scenario& sc, const Policy& policy, const RunOption
         r.steps = cores[s].steps();
         if (r.index < opt.record_trajectories)
           r.trajectory.push_back(sample_of(cores[s], st, r.steps, dt));
-        ended[s] = 1;
+        slot_steps[s] += r.steps;
+        const int next = episode_of[s] + B;
+        if (next < n_eps)
+          start(s, next);
+        else
+          episode_of[s] = -1;
       }
+      observe_act(b, e);
     });
-    // refill in slot order (deterministic episode assignment)
-    for (int s = 0; s < B; ++s) {
-      if (!ended[s]) continue;
-      res.env_steps += cores[s].steps();
-      if (next < n_eps) {
-        start(s);
-      } else {
-        episode_of[s] = -1;
-        --active;
-      }
-    }
+    if (std::all_of(episode_of.begin(), episode_of.end(), [](int i) { return i < 0; })) break;
   }
+  for (long long n : slot_steps) res.env_steps += n;
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

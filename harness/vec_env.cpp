@@ -164,13 +164,12 @@ void VecEnv::step(const Eigen::Ref<const Eigen::MatrixXf>& actions) {
                                 std::to_string(obs::kActionDim) + " x " + std::to_string(m.n) +
                                 ", got " + std::to_string(actions.rows()) + " x " +
                                 std::to_string(actions.cols()));
-  // map actions to physical units (each env's own thrust limit)
-  m.sim.parallel_for([&m, &actions](int b, int e) {
-    for (int i = b; i < e; ++i) {
-      m.cores[i].set_action(actions.col(i).cast<double>());
-      m.phys_actions.col(i) = physical_action(m.cores[i].action(), m.sim.params(i));
-    }
-  });
+  // map actions to physical units (each env's own thrust limit); cheap enough to stay
+  // serial, which saves a thread hand-off per step
+  for (int i = 0; i < m.n; ++i) {
+    m.cores[i].set_action(actions.col(i).cast<double>());
+    m.phys_actions.col(i) = physical_action(m.cores[i].action(), m.sim.params(i));
+  }
   m.sim.step(m.phys_actions);
   // task update, reward, termination, auto-reset, next observations
   m.sim.parallel_for([&m](int b, int e) {

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <ctime>
 #include <cstdlib>
 #include <map>
 #include <string>
@@ -31,7 +32,9 @@ Summary fly(const std::string& file, int threads, int episodes = -1) {
   RunOptions opt;
   opt.threads = threads;
   opt.episodes = episodes;
+  const std::clock_t c0 = std::clock();
   const RunResult r = run_scenario(sc, geo, opt);
+  const double cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   Summary s;
   for (const EpisodeResult& e : r.episodes) {
     s.success += e.success;
@@ -49,9 +52,11 @@ Summary fly(const std::string& file, int threads, int episodes = -1) {
   s.wall_s = r.wall_s;
   std::string ex;
   for (auto& [k, v] : s.exits) ex += std::string(to_string(k)) + "=" + std::to_string(v) + " ";
-  std::printf("%-28s success %6.2f %%  %s %.4f  exits: %s  %lld steps in %.2f s = %.0f steps/s\n",
-              file.c_str(), 100 * s.success, std::string(error_name(sc.task)).c_str(), s.error,
-              ex.c_str(), s.steps, s.wall_s, s.steps / s.wall_s);
+  std::printf(
+      "%-28s success %6.2f %%  %s %.4f  exits: %s %lld steps, %.2f s wall = %.0f steps/s "
+      "(%d threads; %.2f CPU-s = %.0f steps per CPU-s)\n",
+      file.c_str(), 100 * s.success, std::string(error_name(sc.task)).c_str(), s.error,
+      ex.c_str(), s.steps, s.wall_s, s.steps / s.wall_s, threads, cpu_s, s.steps / cpu_s);
   return s;
 }
 
@@ -62,9 +67,9 @@ TEST(GeometricController, HoversTheSmokeScenario) {
 TEST(GeometricController, FliesTheOtherSmokeScenarios) {
   // floors well below what it achieves (see the paper-suite numbers in the docs): they
   // catch a broken controller or task definition, not small regressions
-  EXPECT_GE(fly("scenarios/smoke/flip.json", 2).success, 0.8);
-  EXPECT_GE(fly("scenarios/smoke/roll.json", 2).success, 0.8);
-  EXPECT_GE(fly("scenarios/smoke/rotate.json", 2).success, 0.5);
+  EXPECT_GE(fly("scenarios/smoke/flip.json", 2).success, 0.9);
+  EXPECT_GE(fly("scenarios/smoke/roll.json", 2).success, 0.9);
+  EXPECT_GE(fly("scenarios/smoke/rotate.json", 2).success, 0.9);
 }
 
 TEST(GeometricController, ActsColumnByColumn) {
