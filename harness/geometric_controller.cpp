@@ -46,6 +46,11 @@ double clamp_abs(double x, double m) { return std::clamp(x, -m, m); }
 
 }  // namespace
 
+std::unique_ptr<Policy> make_geometric_policy(const Scenario& scenario) {
+  return std::make_unique<GeometricController>(physics::preset(scenario.preset),
+                                               scenario.task_params);
+}
+
 GeometricController::GeometricController(const physics::QuadParams& nominal,
                                          const TaskParams& task, const GeometricGains& gains)
     : nominal_(nominal), task_(task), k_(gains) {

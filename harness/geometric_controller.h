@@ -25,6 +25,7 @@
 #include <string>
 
 #include "harness/policy.h"
+#include "harness/scenario.h"
 #include "harness/task.h"
 #include "physics/quad_params.h"
 
@@ -68,5 +69,8 @@ class GeometricController final : public Policy {
   TaskParams task_;
   GeometricGains k_;
 };
+
+// the controller for a scenario's drone preset and task constants (`--policy geometric`)
+std::unique_ptr<Policy> make_geometric_policy(const Scenario& scenario);
 
 }  // namespace gear::harness
