@@ -1,11 +1,83 @@
-// placeholder until this subcommand lands; it refuses to run rather than pretend
+// gear render: a flight log (gear fly's trajectory.csv) played back offscreen through
+// EGL into PNG frames, an MP4 and a preview strip (reports/render.h).
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <regex>
 #include <stdexcept>
+#include <string>
 
 #include "cli/commands.h"
+#include "harness/sequence_log.h"
+#include "reports/render.h"
 
 namespace gear::cli {
-void add_render(CLI::App& app) {
-  auto* cmd = app.add_subcommand("render", "(not built yet)");
-  cmd->callback([] { throw std::runtime_error("'render' is not implemented yet"); });
+namespace {
+
+struct RenderArgs {
+  std::string trajectory, out, size = "1280x720";
+  double fps = 50, trail_s = 3.0;
+  int strip = 6;
+  bool no_frames = false, no_video = false;
+};
+
+void run_render(const RenderArgs& a) {
+  reports::RenderOptions o;
+  std::smatch m;
+  static const std::regex size_re("^([0-9]{1,5})x([0-9]{1,5})$");
+  if (!std::regex_match(a.size, m, size_re))
+    throw std::invalid_argument("--size '" + a.size + "': expected WIDTHxHEIGHT, e.g. 1280x720");
+  o.width = std::stoi(m[1]);
+  o.height = std::stoi(m[2]);
+  o.fps = a.fps;
+  o.trail_s = a.trail_s;
+  o.strip_frames = a.strip;
+  o.write_frames = !a.no_frames;
+  o.write_video = !a.no_video;
+
+  const auto samples = harness::read_flight_csv(a.trajectory);
+  const reports::RenderSummary s = reports::render_flight(samples, o, a.out);
+  std::printf("rendered %d frames (%.2f s of flight at %.0f fps, %dx%d) in %.1f s with %s\n",
+              s.frames, s.flight_s, o.fps, o.width, o.height, s.wall_s, s.renderer.c_str());
+  if (!s.video_path.empty())
+    std::printf("video: %s (%d frames decoded back)\n", s.video_path.c_str(),
+                s.video_frames_read);
+  if (!s.frames_dir.empty()) std::printf("frames: %s\n", s.frames_dir.c_str());
+  if (!s.strip_path.empty()) std::printf("strip: %s\n", s.strip_path.c_str());
+  nlohmann::json j = {{"frames", s.frames},
+                      {"flight_s", s.flight_s},
+                      {"fps", o.fps},
+                      {"width", o.width},
+                      {"height", o.height},
+                      {"video", s.video_path},
+                      {"video_frames_read", s.video_frames_read},
+                      {"strip", s.strip_path},
+                      {"renderer", s.renderer},
+                      {"wall_s", s.wall_s},
+                      {"git_rev", git_rev()}};
+  std::cout << j.dump() << std::endl;
 }
+
+}  // namespace
+
+void add_render(CLI::App& app) {
+  auto args = std::make_shared<RenderArgs>();
+  auto* cmd = app.add_subcommand(
+      "render", "play a flight log back as PNG frames + MP4 (offscreen OpenGL through EGL)");
+  cmd->add_option("--trajectory", args->trajectory, "flight log CSV written by 'gear fly'")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", args->out, "output directory")->required();
+  cmd->add_option("--fps", args->fps, "frames per second of flight time")
+      ->capture_default_str();
+  cmd->add_option("--size", args->size, "frame size WIDTHxHEIGHT (even)")->capture_default_str();
+  cmd->add_option("--trail", args->trail_s, "trail fade time (s)")->capture_default_str();
+  cmd->add_option("--strip", args->strip, "frames in the preview strip (0: none)")
+      ->capture_default_str();
+  cmd->add_flag("--no-frames", args->no_frames, "skip the PNG frames");
+  cmd->add_flag("--no-video", args->no_video, "skip the MP4");
+  cmd->callback([args] { run_render(*args); });
+}
+
 }  // namespace gear::cli

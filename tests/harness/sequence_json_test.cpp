@@ -44,7 +44,9 @@ std::string error_of(const json& j) {
 void expect_error(const json& j, const std::string& key, const std::string& what = "") {
   const std::string msg = error_of(j);
   EXPECT_EQ(msg.rfind(kFile + ": " + key, 0), 0u) << "message: " << msg;
-  if (!what.empty()) EXPECT_NE(msg.find(what), std::string::npos) << "message: " << msg;
+  if (!what.empty()) {
+    EXPECT_NE(msg.find(what), std::string::npos) << "message: " << msg;
+  }
 }
 
 TEST(SequenceJson, ValidDocumentParses) {

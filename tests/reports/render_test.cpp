@@ -1,0 +1,95 @@
+// Tests of reports/render.cpp: a short synthetic flight becomes frames, an MP4 that
+// decodes back frame for frame, and a strip; the follow camera keeps the drone in view;
+// bad options write nothing.
+#include "reports/render.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "reports/egl_context.h"
+
+namespace gear::reports {
+namespace {
+
+namespace fs = std::filesystem;
+
+// a 3 m/s circle of radius 1.2 m at 2.5 m altitude, two steps
+std::vector<harness::FlightSample> circle_flight(double seconds) {
+  std::vector<harness::FlightSample> out;
+  for (int i = 0; i * 0.01 <= seconds + 1e-9; ++i) {
+    harness::FlightSample s;
+    s.t_s = i * 0.01;
+    const double a = 2.5 * s.t_s;
+    s.p_w = {1.2 * std::cos(a), 1.2 * std::sin(a), 2.5};
+    s.q_wb = Eigen::Quaterniond(Eigen::AngleAxisd(a + M_PI, Eigen::Vector3d::UnitZ()));
+    s.motor_thrust_n.setConstant(1.2);
+    s.step = s.t_s < seconds / 2 ? 0 : 1;
+    out.push_back(s);
+  }
+  return out;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::path(GEAR_BINARY_DIR) / "render_test_out" / name;
+  fs::remove_all(d);
+  return d;
+}
+
+TEST(FollowCamera, KeepsTheDroneNearTheImageCentre) {
+  const auto flight = circle_flight(4.0);
+  RenderOptions o;
+  FollowCamera follow(flight, o);
+  const int w = 320, h = 180;
+  for (std::size_t i = 0; i < flight.size(); i += 2) {
+    const Camera cam = follow.update(flight[i].p_w, i == 0 ? 0.0 : 0.02);
+    const Eigen::Vector3d px = project_to_pixel(cam, w, h, flight[i].p_w);
+    ASSERT_GT(px.x(), 0.2 * w) << "t = " << flight[i].t_s;
+    ASSERT_LT(px.x(), 0.8 * w) << "t = " << flight[i].t_s;
+    ASSERT_GT(px.y(), 0.2 * h) << "t = " << flight[i].t_s;
+    ASSERT_LT(px.y(), 0.8 * h) << "t = " << flight[i].t_s;
+  }
+}
+
+TEST(RenderFlight, FramesVideoAndStrip) {
+  const fs::path dir = fresh_dir("ok");
+  RenderOptions o;
+  o.width = 96;
+  o.height = 64;
+  o.fps = 20;
+  o.strip_frames = 3;
+  o.strip_height = 32;
+  RenderSummary s;
+  try {
+    s = render_flight(circle_flight(0.5), o, dir.string());
+  } catch (const RenderError& e) {
+    if (std::string(e.what()).find("no EGL display") != std::string::npos)
+      GTEST_SKIP() << "no EGL display can be opened on this machine: " << e.what();
+    throw;
+  }
+  EXPECT_EQ(s.frames, 11);  // 0.5 s at 20 fps, both ends
+  EXPECT_TRUE(fs::exists(dir / "frames" / "frame_00000.png"));
+  EXPECT_TRUE(fs::exists(dir / "frames" / "frame_00010.png"));
+  EXPECT_FALSE(fs::exists(dir / "frames" / "frame_00011.png"));
+  EXPECT_EQ(s.video_frames_read, 11);
+  EXPECT_TRUE(fs::file_size(dir / "flight.mp4") > 0);
+  EXPECT_TRUE(fs::exists(dir / "strip.png"));
+  EXPECT_NEAR(s.flight_s, 0.5, 1e-9);
+}
+
+TEST(RenderFlight, BadOptionsWriteNothing) {
+  const fs::path dir = fresh_dir("bad");
+  RenderOptions o;
+  o.width = 97;  // odd: MP4 encoders need even sizes
+  o.height = 64;
+  EXPECT_THROW(render_flight(circle_flight(0.2), o, dir.string()), RenderError);
+  o.width = 96;
+  o.fps = 0;
+  EXPECT_THROW(render_flight(circle_flight(0.2), o, dir.string()), RenderError);
+  EXPECT_THROW(render_flight({}, RenderOptions{}, dir.string()), RenderError);
+  EXPECT_FALSE(fs::exists(dir));
+}
+
+}  // namespace
+}  // namespace gear::reports
