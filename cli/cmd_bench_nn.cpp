@@ -3,6 +3,7 @@
 // and for the whole agent through the Agent interface. Last line: JSON.
 #include <Eigen/Core>
 #include <chrono>
+#include <ctime>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -19,19 +20,34 @@ namespace {
 namespace obs = harness::obs;
 using Clock = std::chrono::steady_clock;
 
-// runs f repeatedly for at least `seconds` (and at least 3 times); calls per second
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// calls per wall-clock second and per second of this thread's CPU time (they differ when
+// the machine is oversubscribed; on an idle machine they agree)
+struct Rate {
+  double wall = 0;
+  double cpu = 0;
+};
+
+// runs f repeatedly for at least `seconds` of CPU time (and at least 3 times)
 template <class F>
-double rate(double seconds, F&& f) {
+Rate rate(double seconds, F&& f) {
   f();  // warm-up: sizes caches
   int n = 0;
   const auto t0 = Clock::now();
-  double dt = 0;
+  const double c0 = thread_cpu_seconds();
+  double dc = 0;
   do {
     f();
     ++n;
-    dt = std::chrono::duration<double>(Clock::now() - t0).count();
-  } while (dt < seconds || n < 3);
-  return n / dt;
+    dc = thread_cpu_seconds() - c0;
+  } while (dc < seconds || n < 3);
+  const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
+  return {n / dt, n / dc};
 }
 
 struct Options {
@@ -56,8 +72,8 @@ nlohmann::json bench_network(const policies::Network<float>& net, int B, double 
   Eigen::VectorXf grad(theta.size());
   policies::Adam adam(static_cast<int>(theta.size()));
   auto cache = net.make_cache();
-  const double fwd = rate(seconds, [&] { net.forward(theta.data(), x, task, *cache, y); });
-  const double train = rate(seconds, [&] {
+  const Rate fwd = rate(seconds, [&] { net.forward(theta.data(), x, task, *cache, y); });
+  const Rate train = rate(seconds, [&] {
     grad.setZero();
     net.forward(theta.data(), x, task, *cache, y);
     net.backward(theta.data(), dy, *cache, grad.data(), nullptr);
@@ -65,8 +81,10 @@ nlohmann::json bench_network(const policies::Network<float>& net, int B, double 
     adam.step(theta, grad, 1e-4);
   });
   return {{"params", net.param_count()},
-          {"forward_samples_per_s", fwd * B},
-          {"train_samples_per_s", train * B}};
+          {"forward_samples_per_s", fwd.wall * B},
+          {"train_samples_per_s", train.wall * B},
+          {"forward_samples_per_cpu_s", fwd.cpu * B},
+          {"train_samples_per_cpu_s", train.cpu * B}};
 }
 
 void run(const Options& o) {
@@ -99,11 +117,11 @@ void run(const Options& o) {
   Eigen::VectorXf value(B), dvalue = Eigen::VectorXf::Constant(B, 1e-3f),
       dlogstd = Eigen::VectorXf::Zero(obs::kActionDim);
   std::vector<policies::Agent::Workspace*> wss{ws.get()};
-  const double agent_fwd = rate(o.seconds, [&] {
+  const Rate agent_fwd = rate(o.seconds, [&] {
     agent->act_mean(ao, mean);
     agent->value(co, task, value);
   });
-  const double agent_train = rate(o.seconds, [&] {
+  const Rate agent_train = rate(o.seconds, [&] {
     agent->zero_grad(*ws);
     agent->forward_train(*ws, ao, co, task, mean, value);
     agent->backward_train(*ws, dmean, dvalue, dlogstd);
@@ -119,16 +137,23 @@ void run(const Options& o) {
       {"actor", actor},
       {"critic", critic},
       {"agent",
-       {{"forward_samples_per_s", agent_fwd * B}, {"train_samples_per_s", agent_train * B}}},
+       {{"forward_samples_per_s", agent_fwd.wall * B},
+        {"train_samples_per_s", agent_train.wall * B},
+        {"forward_samples_per_cpu_s", agent_fwd.cpu * B},
+        {"train_samples_per_cpu_s", agent_train.cpu * B}}},
       {"git_rev", git_rev()},
   };
-  std::cout << "variant " << o.variant << ", batch " << B << ", one thread\n"
-            << "  actor : forward " << actor["forward_samples_per_s"].get<double>()
-            << " samples/s, train " << actor["train_samples_per_s"].get<double>() << " samples/s\n"
-            << "  critic: forward " << critic["forward_samples_per_s"].get<double>()
-            << " samples/s, train " << critic["train_samples_per_s"].get<double>() << " samples/s\n"
-            << "  agent (actor + critic): train " << agent_train * B << " samples/s\n"
-            << out.dump() << std::endl;
+  const auto line = [](const char* what, const nlohmann::json& j) {
+    std::cout << "  " << what << ": forward " << j["forward_samples_per_s"].get<double>()
+              << " samples/s (" << j["forward_samples_per_cpu_s"].get<double>()
+              << " per CPU s), train " << j["train_samples_per_s"].get<double>() << " samples/s ("
+              << j["train_samples_per_cpu_s"].get<double>() << " per CPU s)\n";
+  };
+  std::cout << "variant " << o.variant << ", batch " << B << ", one thread\n";
+  line("actor ", out["actor"]);
+  line("critic", out["critic"]);
+  line("agent ", out["agent"]);
+  std::cout << out.dump() << std::endl;
 }
 
 }  // namespace
@@ -141,7 +166,7 @@ void add_bench_nn(CLI::App& bench) {
   cmd->add_option("--hidden", opts->hidden, "hidden width")->check(CLI::PositiveNumber);
   cmd->add_option("--layers", opts->layers, "hidden layers")->check(CLI::PositiveNumber);
   cmd->add_option("--film-hidden", opts->film_hidden, "FiLM generator width")->check(CLI::PositiveNumber);
-  cmd->add_option("--seconds", opts->seconds, "minimum time per measurement")->check(CLI::PositiveNumber);
+  cmd->add_option("--seconds", opts->seconds, "minimum CPU time per measurement (s)")->check(CLI::PositiveNumber);
   cmd->add_option("--seed", opts->seed, "parameter and input seed");
   cmd->callback([opts] { run(*opts); });
 }

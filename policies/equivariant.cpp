@@ -91,7 +91,8 @@ void EquiBlock<T>::forward(const T* theta, const CRef<T>& s, const CRef<T>& z, C
   c.s_out.resize(m, B);
   c.z_out.resize(2 * n1, B);
   auto ua = u->topRows(n0).array();
-  c.s_out.topRows(n0).array() = (ua > T(0)).select(ua, ua.exp() - T(1));
+  // ELU, written as in layers.cpp
+  c.s_out.topRows(n0).array() = T(0.5) * (ua + ua.abs()) + ((T(0.5) * (ua - ua.abs())).exp() - T(1));
   c.nrm.resize(n1, B);
   c.nrm.array() = (v->topRows(n1).array().square() + v->bottomRows(n1).array().square() +
                    eps * eps)
@@ -109,7 +110,6 @@ void EquiBlock<T>::backward(const T* theta, const CRef<T>& s, const CRef<T>& z, 
                             const Mat<T>* mod, Mat<T>* dmod, int mod_row) const {
   const Eigen::Index B = s.cols();
   const int m = n0 + n1;
-  const Mat<T>& u = mod ? c.u : c.u_pre;
   const Mat<T>& v = mod ? c.v : c.v_pre;
   auto vx = v.topRows(n1).array();
   auto vy = v.bottomRows(n1).array();
@@ -123,10 +123,9 @@ void EquiBlock<T>::backward(const T* theta, const CRef<T>& s, const CRef<T>& z, 
   c.dv.topRows(n1).array() = dz_out.topRows(n1).array() * c.g.array() + dn * vx;
   c.dv.bottomRows(n1).array() = dz_out.bottomRows(n1).array() * c.g.array() + dn * vy;
   c.du.resize(m, B);
-  // ELU' from its output: 1 where u > 0, output + 1 elsewhere
-  c.du.topRows(n0).array() =
-      ds_out.topRows(n0).array() *
-      (u.topRows(n0).array() > T(0)).select(T(1), c.s_out.topRows(n0).array() + T(1));
+  // ELU' from its output: min(y, 0) + 1
+  auto e = c.s_out.topRows(n0).array();
+  c.du.topRows(n0).array() = ds_out.topRows(n0).array() * (T(0.5) * (e - e.abs()) + T(1));
   c.du.bottomRows(n1) = c.dg;
   if (mod) {
     // ds_out / dz_out are free now: reuse them for the pre-IFiLM gradients

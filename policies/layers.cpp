@@ -31,8 +31,9 @@ void Dense<T>::forward(const T* theta, const CRef<T>& x, Mat<T>& y) const {
   CMatMap<T> W(theta + w, out, in);
   Eigen::Map<const Vec<T>> bias(theta + b, out);
   y.resize(out, x.cols());
-  y.noalias() = W * x;
-  y.colwise() += bias;
+  // bias first, then accumulate: one pass less than "= W x" (which zero-fills) + bias
+  y.colwise() = bias;
+  y.noalias() += W * x;
 }
 
 template <class T>
@@ -51,14 +52,20 @@ void Dense<T>::backward(const T* theta, const CRef<T>& x, const CRef<T>& dy, T* 
   }
 }
 
+// Written with max(x, 0) = (x + |x|)/2 and min(x, 0) = (x − |x|)/2 (both exact in floating
+// point) instead of select(): Eigen 3.4 does not vectorise select, which made the
+// exponential a scalar libm call per element; abs also avoids the AVX-512 max intrinsic
+// that trips GCC 12's false -Wmaybe-uninitialized.
 template <class T>
 void elu_forward(const CRef<T>& x, Mat<T>& y) {
   y.resize(x.rows(), x.cols());
-  y.array() = (x.array() > T(0)).select(x.array(), x.array().exp() - T(1));
+  y.array() = T(0.5) * (x.array() + x.array().abs()) +
+              ((T(0.5) * (x.array() - x.array().abs())).exp() - T(1));
 }
 template <class T>
 void elu_backward(const CRef<T>& y, Mat<T>& d) {
-  d.array() *= (y.array() > T(0)).select(T(1), y.array() + T(1));
+  // ELU'(x) = 1 for x > 0, exp(x) = y + 1 otherwise: both are min(y, 0) + 1
+  d.array() *= T(0.5) * (y.array() - y.array().abs()) + T(1);
 }
 
 template <class T>

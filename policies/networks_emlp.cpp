@@ -149,7 +149,6 @@ class EmlpNet final : public Network<T> {
     const bool prefilm = spec_.cond == EmlpConditioning::film_before_grouping;
     const bool ifilm = spec_.cond == EmlpConditioning::ifilm;
     const Mat<T>* dyr = nullptr;
-    Mat<T> dy_copy;
     if (spec_.head == HeadKind::multi_value) {
       scatter_heads<T>(dy, c.task, c.dyraw, raw_rows_);
     } else {

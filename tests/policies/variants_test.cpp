@@ -7,6 +7,8 @@
 
 #include <cmath>
 
+#include "policies/equivariant.h"
+
 #include "grad_check.h"
 #include "harness/observation.h"
 
@@ -45,12 +47,6 @@ Eigen::VectorXi random_tasks(int cols, Rng& rng) {
   Eigen::VectorXi t(cols);
   for (int j = 0; j < cols; ++j) t(j) = rng.integer(0, 3);
   return t;
-}
-
-// the one-hot of column j set to its task (so actor obs carry a consistent task)
-void set_one_hot(Mat<double>& x, const Eigen::VectorXi& task) {
-  for (Eigen::Index j = 0; j < x.cols(); ++j)
-    for (int k = 0; k < 4; ++k) x(obs::kCmd + k, j) = k == task(j) ? 1.0 : 0.0;
 }
 
 void check_network(const Network<double>& net, const std::string& what, std::uint64_t seed) {
@@ -110,6 +106,133 @@ TEST(Variants, ActorAndCriticGradientsMatchFiniteDifferences) {
     EXPECT_EQ(nets.critic->out_dim(), 1);
     check_network(*nets.actor, v.name + " actor", seed++);
     check_network(*nets.critic, v.name + " critic", seed++);
+  }
+}
+
+// --- symmetry ---
+
+// zeroes the output layer of the FiLM generator: FiLM back to the identity
+void zero_film(const Network<double>& net, Vec<double>& theta) {
+  for (const auto& b : net.layout().blocks())
+    if (b.name.rfind("film.l2", 0) == 0) theta.segment(b.offset, b.size()).setZero();
+}
+
+// max over 100 random states and angles of |f(ρx) − ρ' f(x)|, where ρ' rotates the
+// output pairs (none: invariance) — and the output scale, for context
+struct Deviation {
+  double max_dev = 0;
+  double scale = 0;
+};
+Deviation symmetry_deviation(const Network<double>& net, const Vec<double>& theta,
+                             const std::vector<PairRows>& in_pairs,
+                             const std::vector<PairRows>& out_pairs, std::uint64_t seed) {
+  Rng rng(seed);
+  const int B = 100;
+  const Mat<double> x = random_obs(net.in_dim(), B, rng);
+  const Eigen::VectorXi task = random_tasks(B, rng);
+  Vec<double> ang(B);
+  for (int i = 0; i < B; ++i) ang(i) = rng.uniform(-M_PI, M_PI);
+  Mat<double> xr = x, y(net.out_dim(), B), yr(net.out_dim(), B);
+  rotate_pairs<double>(xr, in_pairs, ang);
+  auto c = net.make_cache();
+  net.forward(theta.data(), x, task, *c, y);
+  net.forward(theta.data(), xr, task, *c, yr);
+  rotate_pairs<double>(y, out_pairs, ang);
+  return {(y - yr).cwiseAbs().maxCoeff(), y.cwiseAbs().maxCoeff()};
+}
+
+bool is_film_before_grouping(const VariantSpec& v) {
+  return v.cond == Conditioning::film_before_grouping;
+}
+
+TEST(VariantSymmetry, EquivariantActorsAndCriticsOfEveryEmlpVariant) {
+  std::uint64_t seed = 100;
+  for (const auto& v : variant_specs()) {
+    if (v.backbone != Backbone::emlp) continue;
+    SCOPED_TRACE(v.name);
+    auto nets = build_networks<double>(v, small_config());
+    Rng rng(seed++);
+    Vec<double> ta = random_params(*nets.actor, rng, 0.3);
+    Vec<double> tc = random_params(*nets.critic, rng, 0.3);
+    const auto pairs = observation_pairs(v);
+    if (is_film_before_grouping(v)) {
+      zero_film(*nets.actor, ta);  // FiLM at its identity initialisation
+      zero_film(*nets.critic, tc);
+    }
+    const Deviation a = symmetry_deviation(*nets.actor, ta, pairs, action_pairs(v), seed++);
+    const Deviation c = symmetry_deviation(*nets.critic, tc, pairs, {}, seed++);
+    EXPECT_GT(a.scale, 0.1);
+    EXPECT_LT(a.max_dev, 1e-9) << "actor";
+    EXPECT_LT(c.max_dev, 1e-9) << "critic";
+  }
+}
+
+TEST(VariantSymmetry, PaperActionsInvariantWithTrainedLookingParameters) {
+  // no FiLM-identity shortcut here: all parameters random (IFiLM active)
+  for (const char* name : {"emlp-backbone", "emlp-multihead", "emlp-multihead-ifilm"}) {
+    SCOPED_TRACE(name);
+    const auto& v = variant_spec(name);
+    auto nets = build_networks<double>(v, small_config());
+    Rng rng(7);
+    const Vec<double> ta = random_params(*nets.actor, rng, 0.5);
+    const Deviation d = symmetry_deviation(*nets.actor, ta, observation_pairs(v), {}, 8);
+    EXPECT_LT(d.max_dev, 1e-5);
+    EXPECT_GT(d.scale, 0.1);
+  }
+}
+
+TEST(VariantSymmetry, VectorActionEquivariantInOmegaXY) {
+  const auto& v = variant_spec("emlp-vec-multihead-ifilm");
+  auto nets = build_networks<double>(v, small_config());
+  Rng rng(9);
+  const Vec<double> ta = random_params(*nets.actor, rng, 0.5);
+  const auto pairs = observation_pairs(v);
+  const Deviation eq = symmetry_deviation(*nets.actor, ta, pairs, action_pairs(v), 10);
+  EXPECT_LT(eq.max_dev, 1e-5);
+  // and ω_x, ω_y really rotate (an invariant readout would fail this)
+  const Deviation inv = symmetry_deviation(*nets.actor, ta, pairs, {}, 10);
+  EXPECT_GT(inv.max_dev, 1e-2);
+}
+
+TEST(VariantSymmetry, FilmBeforeGroupingMeasurablyBreaksSymmetry) {
+  int checked = 0;
+  for (const auto& v : variant_specs()) {
+    if (!is_film_before_grouping(v)) continue;
+    SCOPED_TRACE(v.name);
+    auto nets = build_networks<double>(v, small_config());
+    Rng rng(11);
+    const Vec<double> ta = random_params(*nets.actor, rng, 0.3);  // FiLM away from identity
+    const Deviation d = symmetry_deviation(*nets.actor, ta, observation_pairs(v), action_pairs(v), 12);
+    EXPECT_GT(d.max_dev, 1e-2 * d.scale) << "max deviation " << d.max_dev << " of scale " << d.scale;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 3);  // emlp-film, emlp-multihead-film, emlp-vec-multihead-film
+}
+
+TEST(VariantSymmetry, EveryEmlpOutputSeesPRelXY) {
+  for (const auto& v : variant_specs()) {
+    if (v.backbone != Backbone::emlp) continue;
+    SCOPED_TRACE(v.name);
+    auto nets = build_networks<double>(v, small_config());
+    Rng rng(13);
+    const Vec<double> ta = random_params(*nets.actor, rng, 0.3);
+    const Vec<double> tc = random_params(*nets.critic, rng, 0.3);
+    for (const Network<double>* net : {nets.actor.get(), nets.critic.get()}) {
+      const Vec<double>& th = net == nets.actor.get() ? ta : tc;
+      const int B = 100;
+      const Mat<double> x = random_obs(net->in_dim(), B, rng);
+      Mat<double> x2 = x;
+      for (int j = 0; j < B; ++j) {  // a new p_rel x-y, everything else equal
+        x2(obs::kPRel, j) = rng.normal();
+        x2(obs::kPRel + 1, j) = rng.normal();
+      }
+      const Eigen::VectorXi task = random_tasks(B, rng);
+      Mat<double> y(net->out_dim(), B), y2(net->out_dim(), B);
+      auto c = net->make_cache();
+      net->forward(th.data(), x, task, *c, y);
+      net->forward(th.data(), x2, task, *c, y2);
+      EXPECT_GT((y - y2).cwiseAbs().mean(), 1e-3);
+    }
   }
 }
 

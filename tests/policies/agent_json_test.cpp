@@ -1,0 +1,168 @@
+// Tests of policies/agent_json.cpp: save → load is bit-identical (outputs, normaliser,
+// optimiser state), and wrong-variant, wrong-version, corrupted and truncated files are
+// refused with a message naming the file.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "harness/observation.h"
+#include "policies/agent_impl.h"
+
+namespace gear::policies {
+namespace {
+
+namespace obs = harness::obs;
+
+std::string tmp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          ("gear_agent_json_test_" + std::to_string(::getpid()) + "_" + name))
+      .string();
+}
+
+std::string read(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+void write(const std::string& path, const std::string& bytes) {
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+// a trained-looking agent: normaliser updated, one Adam step taken
+std::unique_ptr<Agent> used_agent(const std::string& variant, Eigen::MatrixXf& ao,
+                                  Eigen::MatrixXf& co, Eigen::VectorXi& task) {
+  AgentConfig cfg;
+  cfg.hidden = 16;
+  cfg.film_hidden = 8;
+  auto a = make_agent(variant, cfg, 11);
+  Rng rng(4);
+  const int B = 12;
+  co.resize(obs::kCriticDim, B);
+  for (Eigen::Index i = 0; i < co.size(); ++i) co.data()[i] = static_cast<float>(rng.normal(0.3, 2.0));
+  task.resize(B);
+  for (int j = 0; j < B; ++j) {
+    task(j) = j % 4;
+    for (int k = 0; k < 4; ++k) co(obs::kCmd + k, j) = k == task(j) ? 1.f : 0.f;
+  }
+  ao = co.topRows(obs::kActorDim);
+  a->update_normalizer(ao, co);
+  auto ws = a->make_workspace();
+  a->zero_grad(*ws);
+  Eigen::MatrixXf mean;
+  Eigen::VectorXf value;
+  a->forward_train(*ws, ao, co, task, mean, value);
+  a->backward_train(*ws, Eigen::MatrixXf::Constant(4, B, 0.1f), Eigen::VectorXf::Constant(B, 0.2f),
+                    Eigen::VectorXf::Constant(4, 0.3f));
+  a->apply_gradients({ws.get()}, 1e-3, 1.0);
+  return a;
+}
+
+TEST(AgentJson, SaveLoadIsBitIdenticalForEveryVariant) {
+  for (const auto& v : variants()) {
+    SCOPED_TRACE(v.name);
+    Eigen::MatrixXf ao, co;
+    Eigen::VectorXi task;
+    auto a = used_agent(v.name, ao, co, task);
+    const std::string path = tmp_path(v.name);
+    a->save(path);
+    auto b = load_agent(path, v.name);
+    std::remove(path.c_str());
+    EXPECT_EQ(b->variant(), v.name);
+    EXPECT_EQ(b->config().hidden, 16);
+    Eigen::MatrixXf ma(4, ao.cols()), mb(4, ao.cols());
+    Eigen::VectorXf va(ao.cols()), vb(ao.cols());
+    a->act_mean(ao, ma);
+    b->act_mean(ao, mb);
+    a->value(co, task, va);
+    b->value(co, task, vb);
+    EXPECT_EQ(ma, mb);
+    EXPECT_EQ(va, vb);
+    EXPECT_EQ(a->log_std(), b->log_std());
+    const auto& ia = dynamic_cast<const AgentImpl&>(*a);
+    const auto& ib = dynamic_cast<const AgentImpl&>(*b);
+    EXPECT_EQ(ia.theta(), ib.theta());
+    EXPECT_EQ(ia.adam().m(), ib.adam().m());
+    EXPECT_EQ(ia.adam().v(), ib.adam().v());
+    EXPECT_EQ(ia.adam().steps(), ib.adam().steps());
+    EXPECT_EQ(ia.actor_normalizer().mean(), ib.actor_normalizer().mean());
+    EXPECT_EQ(ia.critic_normalizer().var(), ib.critic_normalizer().var());
+    EXPECT_EQ(ia.critic_normalizer().count(), ib.critic_normalizer().count());
+  }
+}
+
+void expect_refused(const std::string& path, const std::string& fragment,
+                    const std::string& expected_variant = "") {
+  try {
+    if (expected_variant.empty()) load_agent(path);
+    else load_agent(path, expected_variant);
+    ADD_FAILURE() << "loaded a bad file, expected: " << fragment;
+  } catch (const std::runtime_error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(path), std::string::npos) << msg;
+    EXPECT_NE(msg.find(fragment), std::string::npos) << msg;
+  }
+}
+
+TEST(AgentJson, RefusesOtherVariantVersionCorruptionAndTruncation) {
+  Eigen::MatrixXf ao, co;
+  Eigen::VectorXi task;
+  auto a = used_agent("emlp-multihead-film", ao, co, task);
+  const std::string path = tmp_path("refuse");
+  a->save(path);
+  expect_refused(path, "expected 'mlp-multihead-film'", "mlp-multihead-film");
+  const std::string good = read(path);
+
+  // one flipped payload byte
+  std::string bad = good;
+  bad[bad.size() / 2] ^= 0x10;
+  write(path, bad);
+  expect_refused(path, "checksum");
+  // truncated
+  write(path, good.substr(0, good.size() - 100));
+  expect_refused(path, "checksum");
+  write(path, good.substr(0, 10));
+  expect_refused(path, "not a gear agent file");
+  // another format version, with a valid checksum (as a future writer would make it)
+  std::string other = good;
+  const auto at = other.find("\"format_version\":1");
+  ASSERT_NE(at, std::string::npos);
+  other[at + std::string("\"format_version\":").size()] = '7';
+  std::uint64_t h = 1469598103934665603ull;
+  for (size_t i = 0; i + 8 < other.size(); ++i) {
+    h ^= static_cast<unsigned char>(other[i]);
+    h *= 1099511628211ull;
+  }
+  for (int i = 0; i < 8; ++i) other[other.size() - 8 + i] = static_cast<char>((h >> (8 * i)) & 0xff);
+  write(path, other);
+  expect_refused(path, "format_version");
+  std::remove(path.c_str());
+  expect_refused(path, "cannot open");
+}
+
+TEST(AgentJson, ResumedTrainingContinuesIdentically) {
+  Eigen::MatrixXf ao, co;
+  Eigen::VectorXi task;
+  auto a = used_agent("mlp-multihead-film", ao, co, task);
+  const std::string path = tmp_path("resume");
+  a->save(path);
+  auto b = load_agent(path);
+  std::remove(path.c_str());
+  for (auto* ag : {a.get(), b.get()}) {
+    auto ws = ag->make_workspace();
+    ag->zero_grad(*ws);
+    Eigen::MatrixXf mean;
+    Eigen::VectorXf value;
+    ag->forward_train(*ws, ao, co, task, mean, value);
+    ag->backward_train(*ws, mean, value, Eigen::VectorXf::Ones(4));
+    ag->apply_gradients({ws.get()}, 1e-3, 1.0);
+  }
+  EXPECT_EQ(dynamic_cast<AgentImpl&>(*a).theta(), dynamic_cast<AgentImpl&>(*b).theta());
+}
+
+}  // namespace
+}  // namespace gear::policies
