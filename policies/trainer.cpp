@@ -3,6 +3,8 @@
 // threads, learning rate, log rows.
 #include "policies/trainer.h"
 
+#include <time.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -18,6 +20,12 @@ namespace obs = harness::obs;
 
 namespace {
 constexpr double kLog2Pi = 1.8378770664093453;
+
+double process_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
 }  // namespace
 
 std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t tag, std::uint64_t index) {
@@ -313,6 +321,7 @@ void Trainer::update() {
 bool Trainer::iterate() {
   if (done()) return false;
   const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = process_cpu_s();
   curriculum_ = curriculum_level(config_.curriculum, double(steps_) / double(config_.total_steps));
   if (!env_ || at_segment_start()) {
     start_segment();
@@ -330,6 +339,7 @@ bool Trainer::iterate() {
   // epochs so that the epochs see the same normalisation as the rollout did)
   agent_->update_normalizer(obs_actor_, obs_critic_);
   const auto t2 = std::chrono::steady_clock::now();
+  accum_->cpu_s += process_cpu_s() - cpu0;
   finish_iteration(std::chrono::duration<double>(t1 - t0).count(),
                    std::chrono::duration<double>(t2 - t1).count());
   return iteration_ % config_.log_every == 0 || done();
@@ -354,6 +364,7 @@ void Trainer::finish_iteration(double rollout_s, double update_s) {
   row.wall_s = wall_s_;
   row.rollout_s = a.rollout_s;
   row.update_s = a.update_s;
+  row.cpu_s = a.cpu_s;
   row.sps = double(a.steps) / std::max(1e-9, a.rollout_s + a.update_s);
   row.lr = lr_;
   row.curriculum = curriculum_;

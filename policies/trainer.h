@@ -37,6 +37,8 @@ struct TrainLogRow {
   double sps = 0;              // env steps per second over this row, rollout + update
   double rollout_s = 0;        // rollout time of this row
   double update_s = 0;         // update time of this row
+  double cpu_s = 0;            // process CPU time of this row, all threads (on a shared
+                               // machine steps / cpu_s × threads estimates the unshared sps)
   double lr = 0;               // learning rate at the row's end
   double curriculum = 0;       // curriculum level of the row's last iteration
   double policy_loss = 0, value_loss = 0, entropy = 0, kl = 0, clip_frac = 0;  // means

@@ -18,7 +18,7 @@ std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t tag, std::uint64_t i
 // sums over the iterations since the last log row
 struct Trainer::Accum {
   std::int64_t iterations = 0, steps = 0, minibatches = 0;
-  double rollout_s = 0, update_s = 0;
+  double rollout_s = 0, update_s = 0, cpu_s = 0;
   double policy = 0, value = 0, entropy = 0, kl = 0, clip_frac = 0, grad_norm = 0, action_std = 0;
   std::array<std::int64_t, harness::kTaskCount> episodes{};
   std::array<double, harness::kTaskCount> ret{}, success{}, length{}, error{};

@@ -44,7 +44,7 @@ void arr(const json& j, std::array<T, harness::kTaskCount>& a) {
 
 json row_json(const TrainLogRow& r) {
   return {{"iteration", r.iteration}, {"steps", r.steps},          {"wall_s", num(r.wall_s)},
-          {"sps", num(r.sps)},        {"rollout_s", num(r.rollout_s)}, {"update_s", num(r.update_s)},
+          {"sps", num(r.sps)},        {"rollout_s", num(r.rollout_s)}, {"update_s", num(r.update_s)}, {"cpu_s", num(r.cpu_s)},
           {"lr", num(r.lr)},          {"curriculum", num(r.curriculum)}, {"policy_loss", num(r.policy_loss)},
           {"value_loss", num(r.value_loss)}, {"entropy", num(r.entropy)}, {"kl", num(r.kl)},
           {"clip_frac", num(r.clip_frac)},   {"grad_norm", num(r.grad_norm)},
@@ -60,6 +60,7 @@ TrainLogRow row_from_json(const json& j) {
   r.sps = num(j.at("sps"));
   r.rollout_s = num(j.at("rollout_s"));
   r.update_s = num(j.at("update_s"));
+  r.cpu_s = num(j.at("cpu_s"));
   r.lr = num(j.at("lr"));
   r.curriculum = num(j.at("curriculum"));
   r.policy_loss = num(j.at("policy_loss"));
@@ -119,7 +120,7 @@ void Trainer::save_checkpoint(const std::string& dir) const {
   for (const RunningMeanStd& s : value_stats_) stats.push_back({s.mean, s.var, s.count});
   j["value_stats"] = stats;
   j["accum"] = {{"iterations", a.iterations}, {"steps", a.steps},         {"minibatches", a.minibatches},
-                {"rollout_s", a.rollout_s},   {"update_s", a.update_s},   {"policy", a.policy},
+                {"rollout_s", a.rollout_s},   {"update_s", a.update_s},   {"cpu_s", a.cpu_s},  {"policy", a.policy},
                 {"value", a.value},           {"entropy", a.entropy},     {"kl", a.kl},
                 {"clip_frac", a.clip_frac},   {"grad_norm", a.grad_norm}, {"action_std", a.action_std},
                 {"episodes", arr(a.episodes)}, {"ret", arr(a.ret)},       {"success", arr(a.success)},
@@ -186,6 +187,7 @@ std::unique_ptr<Trainer> Trainer::resume(const TrainConfig& config, const std::s
     acc.minibatches = a.at("minibatches").get<std::int64_t>();
     acc.rollout_s = a.at("rollout_s").get<double>();
     acc.update_s = a.at("update_s").get<double>();
+    acc.cpu_s = a.at("cpu_s").get<double>();
     acc.policy = a.at("policy").get<double>();
     acc.value = a.at("value").get<double>();
     acc.entropy = a.at("entropy").get<double>();

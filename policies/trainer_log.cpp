@@ -11,7 +11,7 @@ namespace gear::policies {
 
 namespace {
 const char* const kScalarColumns[] = {"iteration", "steps",      "wall_s",      "sps",        "rollout_s",
-                                      "update_s",  "lr",         "curriculum",  "policy_loss", "value_loss",
+                                      "update_s",  "cpu_s",      "lr",         "curriculum",  "policy_loss", "value_loss",
                                       "entropy",   "kl",         "clip_frac",   "grad_norm",  "action_std"};
 const char* const kTaskColumns[] = {"return", "success", "length", "error", "episodes"};
 
@@ -36,7 +36,7 @@ std::vector<std::string> train_log_columns() {
 }
 
 bool is_timing_column(const std::string& name) {
-  return name == "wall_s" || name == "sps" || name == "rollout_s" || name == "update_s";
+  return name == "wall_s" || name == "sps" || name == "rollout_s" || name == "update_s" || name == "cpu_s";
 }
 
 std::string train_log_header() {
@@ -54,6 +54,7 @@ std::string format_train_log_row(const TrainLogRow& r) {
   sep(), put(out, r.sps);
   sep(), put(out, r.rollout_s);
   sep(), put(out, r.update_s);
+  sep(), put(out, r.cpu_s);
   sep(), put(out, r.lr);
   sep(), put(out, r.curriculum);
   sep(), put(out, r.policy_loss);
