@@ -1,5 +1,7 @@
 // gear bench physics: throughput of the batched Bullet simulator with a constant hover
 // action. Prints progress to stderr and, as its last stdout line, one JSON object.
+#include <sys/resource.h>
+
 #include <chrono>
 #include <cstdio>
 #include <stdexcept>
@@ -13,6 +15,14 @@
 namespace gear::cli {
 
 namespace {
+// CPU seconds used by this process, all threads (the machine may be shared: wall-clock
+// throughput alone would hide how much of the CPU this run actually got)
+double process_cpu_s() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 struct BenchPhysicsOptions {
   int envs = 2048;
   double seconds = 5.0;
@@ -37,6 +47,7 @@ void run_bench_physics(const BenchPhysicsOptions& o) {
   for (int k = 0; k < 10; ++k) sim.step(actions);
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
+  const double cpu0 = process_cpu_s();
   long long steps = 0;
   double elapsed = 0.0;
   while (elapsed < o.seconds) {
@@ -44,6 +55,7 @@ void run_bench_physics(const BenchPhysicsOptions& o) {
     ++steps;
     elapsed = std::chrono::duration<double>(clock::now() - t0).count();
   }
+  const double cpu = process_cpu_s() - cpu0;
   int running = 0;
   for (int i = 0; i < o.envs; ++i) running += sim.status(i) == ExitStatus::running;
 
@@ -56,9 +68,11 @@ void run_bench_physics(const BenchPhysicsOptions& o) {
       "{\"bench\": \"physics\", \"preset\": \"%s\", \"envs\": %d, \"threads\": %d, "
       "\"hardware_threads\": %u, \"substeps\": %d, \"seconds\": %.3f, \"batch_steps\": %lld, "
       "\"env_steps_per_s\": %.0f, \"ns_per_env_step\": %.1f, \"ns_per_body_substep\": %.1f, "
+      "\"cpu_s\": %.3f, \"cpu_utilisation\": %.2f, \"env_steps_per_cpu_s\": %.0f, "
       "\"envs_running_at_end\": %d, \"git_rev\": \"%s\"}\n",
       o.preset.c_str(), o.envs, sim.threads(), std::thread::hardware_concurrency(), substeps,
-      elapsed, steps, sps, 1e9 / sps, 1e9 / sps / substeps, running, git_rev());
+      elapsed, steps, sps, 1e9 / sps, 1e9 / sps / substeps, cpu, cpu / elapsed, env_steps / cpu,
+      running, git_rev());
 }
 }  // namespace
 

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -27,7 +28,24 @@ namespace gear::physics {
 
 namespace {
 
-constexpr int kSpinIterations = 1 << 14;  // ~50 µs of pause before sleeping
+// wait for an atomic to leave `seen`: spin ~20 µs (a policy step of the harness is ~ms, so a
+// short spin catches back-to-back steps), then sleep on the futex so idle workers burn no CPU
+template <class T>
+T await_change(const std::atomic<T>& a, T seen) {
+  T v = a.load(std::memory_order_acquire);
+  if (v != seen) return v;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(20);
+  for (int k = 1; v == seen; ++k) {
+    GEAR_CPU_RELAX();
+    v = a.load(std::memory_order_acquire);
+    if ((k & 63) == 0 && std::chrono::steady_clock::now() > until) break;
+  }
+  while (v == seen) {
+    a.wait(seen, std::memory_order_acquire);
+    v = a.load(std::memory_order_acquire);
+  }
+  return v;
+}
 
 // everything the inner loop needs for one env, precomputed at reset()
 struct Env {
@@ -76,16 +94,7 @@ struct BatchSim::Impl {
   void worker_loop(int w) {
     std::uint64_t seen = 0;
     for (;;) {
-      std::uint64_t g = generation.load(std::memory_order_acquire);
-      for (int k = 0; g == seen && k < kSpinIterations; ++k) {
-        GEAR_CPU_RELAX();
-        g = generation.load(std::memory_order_acquire);
-      }
-      while (g == seen) {
-        generation.wait(seen, std::memory_order_acquire);
-        g = generation.load(std::memory_order_acquire);
-      }
-      seen = g;
+      seen = await_change(generation, seen);
       if (stop.load(std::memory_order_acquire)) return;
       (*job)(begin[w], begin[w + 1]);
       if (pending.fetch_sub(1, std::memory_order_acq_rel) == 1) pending.notify_one();
@@ -102,15 +111,8 @@ struct BatchSim::Impl {
     }
     fn(begin[0], begin[1]);
     if (n_threads > 1) {
-      int left = pending.load(std::memory_order_acquire);
-      for (int k = 0; left != 0 && k < kSpinIterations; ++k) {
-        GEAR_CPU_RELAX();
-        left = pending.load(std::memory_order_acquire);
-      }
-      while (left != 0) {
-        pending.wait(left, std::memory_order_acquire);
-        left = pending.load(std::memory_order_acquire);
-      }
+      for (int left = pending.load(std::memory_order_acquire); left != 0;)
+        left = await_change(pending, left);
     }
   }
 

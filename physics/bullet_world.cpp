@@ -86,7 +86,9 @@ class QuadDynamicsWorld : public btDiscreteDynamicsWorld {
 struct BulletWorld::Impl {
   btDefaultCollisionConfiguration config;
   btCollisionDispatcher dispatcher{&config};
-  btDbvtBroadphase broadphase;
+  // bodies never pair up and the pair search is never run: the simple broadphase only
+  // hands out proxies (the dbvt one would query every co-located body on insertion)
+  btSimpleBroadphase broadphase{1 << 16};
   btSequentialImpulseConstraintSolver solver;
   QuadDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
   btSphereShape shape{0.1f};  // never collides (mask 0); Bullet needs a shape per body
