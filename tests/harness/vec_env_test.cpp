@@ -4,7 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
 
 #include "harness/observation.h"
 
@@ -175,6 +179,29 @@ TEST(VecEnv, CurriculumZeroRemovesRandomisation) {
     for (int k = 0; k < 4; ++k)
       EXPECT_NEAR(env.critic_obs()(obs::kMotorThrust + k, i), 0.25 * 0.46 * 9.81 / 4.625, 1e-5);
   }
+}
+
+}  // namespace
+}  // namespace gear::harness
+
+namespace gear::harness {
+namespace {
+
+// throughput of the training env alone (hover-thrust actions, all four tasks): run by
+// hand with --gtest_also_run_disabled_tests; GEAR_ENVS / GEAR_STEPS size it
+TEST(VecEnvThroughput, DISABLED_StepsPerSecond) {
+  const int n = std::getenv("GEAR_ENVS") ? std::atoi(std::getenv("GEAR_ENVS")) : 4096;
+  const int steps = std::getenv("GEAR_STEPS") ? std::atoi(std::getenv("GEAR_STEPS")) : 200;
+  TrainTasks cfg;
+  VecEnv env(cfg, n, 2, 1);
+  const Eigen::MatrixXf a = wobble_actions(n, 0, cfg.nominal);
+  const std::clock_t c0 = std::clock();
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < steps; ++k) env.step(a);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+  std::printf("VecEnv %d envs x %d steps, 2 threads: %.0f env-steps/s wall, %.0f per CPU-s\n", n,
+              steps, n * double(steps) / wall, n * double(steps) / cpu);
 }
 
 }  // namespace
