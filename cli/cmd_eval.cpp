@@ -1,11 +1,355 @@
-// placeholder until this subcommand lands; it refuses to run rather than pretend
+// gear eval: evaluate one or more policies on scenario files and write a report
+// (results.json, results.csv, summary.md, plots) into --out, all or nothing.
+// gear check: the CI regression check (SPEC §8) — evaluates the baseline's policies (and
+// every shipped policies/*/policy) on the baseline's fixed-seed scenarios and fails when
+// a success rate falls below the committed baseline's Wilson lower bound.
+//
+// Every input (scenarios, policy files, the output directory) is validated before the
+// first episode runs, so bad input costs seconds and leaves --out untouched.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <set>
 #include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
 
 #include "cli/commands.h"
+#include "harness/geometric_controller.h"
+#include "harness/runner.h"
+#include "harness/scenario.h"
+#include "harness/sha256.h"
+#include "metrics/regression.h"
+#include "metrics/task_metrics.h"
+#include "policies/agent.h"
+#include "reports/eval_report.h"
+#include "reports/report_writer.h"
+#include "reports/results_json.h"
 
 namespace gear::cli {
-void add_eval(CLI::App& app) {
-  auto* cmd = app.add_subcommand("eval", "(not built yet)");
-  cmd->callback([] { throw std::runtime_error("'eval' is not implemented yet"); });
+namespace {
+
+namespace fs = std::filesystem;
+constexpr const char* kGeometric = "geometric";
+
+struct EvalArgs {
+  std::vector<std::string> policies;
+  std::vector<std::string> scenarios;
+  int episodes = -1;                  // < 0: each scenario's own count
+  std::optional<std::uint64_t> seed;  // overrides each scenario's seed
+  int threads = 0;                    // <= 0: all cores
+  int record = 6;                     // episodes per scenario that keep a trajectory
+  std::string out;
+  std::string paper_table;
+  bool plots = true;
+};
+
+// a policy ready to fly: the built-in controller (built per scenario, it needs the task
+// constants) or a saved agent
+struct LoadedPolicy {
+  reports::PolicyRecord record;
+  std::unique_ptr<harness::Policy> agent_policy;  // null for geometric
+};
+
+LoadedPolicy load_policy(const std::string& spec) {
+  LoadedPolicy p;
+  p.record.policy = spec;
+  if (spec == kGeometric) {
+    p.record.variant = kGeometric;
+    p.record.label = "classical control";
+    return p;
+  }
+  if (!fs::is_regular_file(spec))
+    throw std::runtime_error("--policy " + spec + ": no such policy file (expected 'geometric' or "
+                             "a file written by gear train)");
+  std::unique_ptr<policies::Agent> agent;
+  try {
+    agent = policies::load_agent(spec);
+  } catch (const std::exception& e) {
+    throw std::runtime_error("--policy " + spec + ": cannot load agent: " + e.what());
+  }
+  p.record.policy_sha256 = harness::sha256_file(spec);
+  p.record.variant = agent->variant();
+  p.record.label = agent->variant();
+  p.agent_policy = agent->as_policy();
+  return p;
 }
+
+harness::Scenario load_scenario_checked(const std::string& path) {
+  try {
+    return harness::load_scenario(path);
+  } catch (const harness::ScenarioError& e) {
+    throw std::runtime_error(e.what());
+  }
+}
+
+reports::ScenarioRecord scenario_record(const harness::Scenario& sc, int episodes) {
+  reports::ScenarioRecord r;
+  r.path = sc.path;
+  r.sha256 = sc.sha256;
+  r.name = sc.name;
+  r.task = sc.task;
+  r.episodes = episodes;
+  r.seed = sc.seed;
+  r.train = sc.train;
+  if (sc.distribution == harness::CommandDistribution::uniform) {
+    r.cmd = sc.cmd;
+  } else {
+    const auto [lo, hi] = std::minmax_element(sc.cmd_values.begin(), sc.cmd_values.end());
+    r.cmd = {*lo, *hi};
+  }
+  return r;
+}
+
+std::string utc_now() {
+  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+
+std::string command_line(const EvalArgs& a, const std::string& sub) {
+  std::string s = "gear " + sub;
+  for (const auto& p : a.policies) s += " --policy " + p;
+  s += " --scenario";
+  for (const auto& p : a.scenarios) s += " " + p;
+  if (a.episodes >= 0) s += " --episodes " + std::to_string(a.episodes);
+  if (a.seed) s += " --seed " + std::to_string(*a.seed);
+  if (a.threads > 0) s += " --threads " + std::to_string(a.threads);
+  s += " --out " + a.out;
+  return s;
+}
+
+void print_row(const std::string& label, const std::string& scenario,
+               const metrics::SplitMetrics& m) {
+  std::printf("  %-22s %-16s %-4s %6d  %6.2f %% [%6.2f, %6.2f]  SCD %8.4f  %s %8.4f\n",
+              label.c_str(), scenario.c_str(), std::string(metrics::to_string(m.split)).c_str(),
+              m.episodes, 100 * m.success_rate, 100 * m.success_ci.lo, 100 * m.success_ci.hi,
+              m.scd, std::string(metrics::primary_error_name(m.task)).c_str(), m.error_mean);
+}
+
+// validates everything, runs every policy on every scenario, returns the report
+reports::EvalReport evaluate(const EvalArgs& a, const std::string& sub) {
+  if (a.policies.empty()) throw std::runtime_error("--policy: give at least one policy");
+  if (a.scenarios.empty()) throw std::runtime_error("--scenario: give at least one scenario file");
+  if (a.episodes == 0 || a.episodes < -1)
+    throw std::runtime_error("--episodes: must be >= 1, got " + std::to_string(a.episodes));
+  if (a.threads < 0) throw std::runtime_error("--threads: must be >= 0 (0 = all cores)");
+  if (a.record < 0) throw std::runtime_error("--record: must be >= 0");
+
+  // --- inputs first: scenarios, policies, output directory ---
+  std::vector<harness::Scenario> scenarios;
+  for (const auto& path : a.scenarios) {
+    scenarios.push_back(load_scenario_checked(path));
+    if (a.seed) scenarios.back().seed = *a.seed;
+  }
+  std::vector<LoadedPolicy> loaded;
+  std::set<std::string> labels;
+  for (const auto& spec : a.policies) {
+    loaded.push_back(load_policy(spec));
+    // distinct row labels (two files of one variant): "variant #2"
+    std::string& label = loaded.back().record.label;
+    const std::string base = label;
+    for (int k = 2; labels.count(label); ++k) label = base + " #" + std::to_string(k);
+    labels.insert(label);
+  }
+  reports::check_out_dir(a.out);
+
+  reports::EvalReport report;
+  report.started_utc = utc_now();
+  report.command_line = command_line(a, sub);
+  report.seed = a.seed;
+  if (a.episodes > 0) report.episodes = a.episodes;
+  report.threads = a.threads > 0 ? a.threads
+                                 : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  report.build = reports::this_build(git_rev());
+  for (const auto& sc : scenarios)
+    report.scenarios.push_back(scenario_record(sc, a.episodes > 0 ? a.episodes : sc.episodes));
+
+  harness::RunOptions opt;
+  opt.episodes = a.episodes;
+  opt.threads = report.threads;
+  opt.record_trajectories = a.record;
+
+  std::printf("gear %s: %zu policies x %zu scenarios, %d threads\n", sub.c_str(), loaded.size(),
+              scenarios.size(), report.threads);
+  std::printf("  %-22s %-16s %-4s %6s  %-26s  %-12s  %s\n", "policy", "scenario", "split",
+              "eps", "success [95 % Wilson]", "", "primary error (mean)");
+  for (auto& lp : loaded) {
+    for (std::size_t s = 0; s < scenarios.size(); ++s) {
+      const harness::Scenario& sc = scenarios[s];
+      std::unique_ptr<harness::Policy> geometric;
+      if (!lp.agent_policy)
+        geometric = std::make_unique<harness::GeometricController>(physics::preset(sc.preset),
+                                                                   sc.task_params);
+      const harness::Policy& policy = lp.agent_policy ? *lp.agent_policy : *geometric;
+      harness::RunResult rr = harness::run_scenario(sc, policy, opt);
+      reports::TaskRun run;
+      run.scenario = static_cast<int>(s);
+      run.metrics = metrics::compute_task_metrics(sc.task, rr.episodes);
+      run.episodes = std::move(rr.episodes);
+      run.env_steps = rr.env_steps;
+      run.wall_s = rr.wall_s;
+      report.env_steps += run.env_steps;
+      report.wall_s += run.wall_s;
+      for (const auto& m : run.metrics) print_row(lp.record.label, sc.name, m);
+      std::printf("  %-22s %-16s %lld env steps in %.2f s = %.0f env-steps/s\n", "", "",
+                  run.env_steps, run.wall_s, run.wall_s > 0 ? run.env_steps / run.wall_s : 0.0);
+      std::fflush(stdout);
+      lp.record.runs.push_back(std::move(run));
+    }
+    report.policies.push_back(std::move(lp.record));
+  }
+  std::printf("evaluation: %lld env steps in %.2f s = %.0f env-steps/s (%d threads)\n",
+              report.env_steps, report.wall_s,
+              report.wall_s > 0 ? report.env_steps / report.wall_s : 0.0, report.threads);
+  return report;
+}
+
+void write(const reports::EvalReport& report, const EvalArgs& a,
+           std::vector<std::pair<std::string, std::string>> extra = {}) {
+  reports::WriteOptions wo;
+  wo.paper_table = a.paper_table;
+  wo.plots = a.plots;
+  wo.extra_files = std::move(extra);
+  const auto files = reports::write_eval_report(report, a.out, wo);
+  const auto n_png = std::count_if(files.begin(), files.end(), [](const std::string& f) {
+    return f.size() > 4 && f.substr(f.size() - 4) == ".png";
+  });
+  std::printf("wrote %s: results.json, results.csv, summary.md, %ld plots\n", a.out.c_str(),
+              static_cast<long>(n_png));
+}
+
+void add_common(CLI::App* cmd, EvalArgs& a) {
+  cmd->add_option("--episodes", a.episodes, "episodes per scenario (default: the scenario's)");
+  cmd->add_option("--seed", a.seed, "seed for every scenario (default: each scenario's)");
+  cmd->add_option("--threads", a.threads, "worker threads (default 0 = all cores)");
+  cmd->add_option("--out", a.out, "output directory (replaced as a whole on success)")->required();
+  cmd->add_option("--paper-table", a.paper_table,
+                  "the paper's Table I JSON (default: ../shared/paper/table1.json, else "
+                  "reports/paper_table1.json)");
+  cmd->add_option("--record", a.record, "episodes per scenario that keep a trajectory (plots)");
+  cmd->add_flag("!--no-plots", a.plots, "skip the PNG figures");
+}
+
+// --- gear check ---
+
+struct CheckArgs {
+  std::string baseline;
+  bool update = false;
+};
+
+// shipped policies: policies/<name>/policy under the working directory (the repo root)
+std::vector<std::string> shipped_policies() {
+  std::vector<std::string> out;
+  std::error_code ec;
+  if (!fs::is_directory("policies", ec)) return out;
+  for (const auto& d : fs::directory_iterator("policies", ec))
+    if (d.is_directory() && fs::is_regular_file(d.path() / "policy"))
+      out.push_back((d.path() / "policy").generic_string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+void run_check(EvalArgs a, const CheckArgs& c) {
+  const metrics::Baseline base = metrics::load_baseline(c.baseline);
+  // what to evaluate: the baseline's policies that exist, geometric, every shipped one
+  std::vector<std::string> missing;
+  std::vector<std::string> specs{kGeometric};
+  auto add = [&](const std::string& p) {
+    if (std::find(specs.begin(), specs.end(), p) == specs.end()) specs.push_back(p);
+  };
+  for (const auto& p : base.policies) {
+    if (p == kGeometric || fs::is_regular_file(p)) add(p);
+    else missing.push_back(p);
+  }
+  for (const auto& p : shipped_policies()) add(p);
+  a.policies = specs;
+  a.scenarios = base.scenarios;
+
+  const reports::EvalReport report = evaluate(a, "check");
+  std::vector<metrics::PolicyMetrics> current;
+  for (const auto& p : report.policies) {
+    std::vector<metrics::SplitMetrics> rows;
+    for (const auto& run : p.runs) rows.insert(rows.end(), run.metrics.begin(), run.metrics.end());
+    current.emplace_back(p.policy, std::move(rows));
+  }
+
+  const auto verdicts = metrics::check_regression(base, current);
+  nlohmann::json j;
+  j["baseline"] = c.baseline;
+  j["entries"] = nlohmann::json::array();
+  int failed = 0;
+  std::printf("regression check against %s (%zu entries):\n", c.baseline.c_str(), verdicts.size());
+  for (const auto& v : verdicts) {
+    std::printf("  %s\n", v.message.c_str());
+    failed += v.pass ? 0 : 1;
+    j["entries"].push_back({{"policy", v.base.policy},
+                            {"task", std::string(harness::to_string(v.base.task))},
+                            {"split", std::string(metrics::to_string(v.base.split))},
+                            {"baseline_successes", v.base.successes},
+                            {"baseline_episodes", v.base.episodes},
+                            {"floor", v.base_ci.lo},
+                            {"success_rate", v.found ? nlohmann::json(v.current.success_rate)
+                                                     : nlohmann::json(nullptr)},
+                            {"pass", v.pass},
+                            {"message", v.message}});
+  }
+  for (const auto& p : missing) std::printf("  %s: policy file missing (its entries fail)\n", p.c_str());
+  for (const auto& [policy, rows] : current)
+    if (std::find(base.policies.begin(), base.policies.end(), policy) == base.policies.end())
+      std::printf("  %s: no baseline yet (evaluated, not checked; gear check --update adds it)\n",
+                  policy.c_str());
+  j["failed"] = failed;
+  j["pass"] = failed == 0;
+  write(report, a, {{"check.json", j.dump(2) + "\n"}});
+
+  if (c.update) {
+    metrics::save_baseline(metrics::make_baseline(base.scenarios, current), c.baseline);
+    std::printf("updated %s from this run\n", c.baseline.c_str());
+    return;
+  }
+  if (failed > 0)
+    throw std::runtime_error("regression check failed: " + std::to_string(failed) + " of " +
+                             std::to_string(verdicts.size()) +
+                             " baseline entries below their Wilson floor (see " + a.out +
+                             "/check.json)");
+  std::printf("regression check passed (%zu entries)\n", verdicts.size());
+}
+
+}  // namespace
+
+void add_eval(CLI::App& app) {
+  auto args = std::make_shared<EvalArgs>();
+  auto* cmd = app.add_subcommand(
+      "eval", "evaluate policies on scenarios; writes results.json/.csv, summary.md, plots");
+  cmd->add_option("--policy", args->policies,
+                  "'geometric' or a saved agent file; repeat for one report row per policy")
+      ->required();
+  cmd->add_option("--scenario", args->scenarios, "scenario JSON files")->required();
+  add_common(cmd, *args);
+  cmd->callback([args] { write(evaluate(*args, "eval"), *args); });
+
+  // the CI regression check shares the evaluation above
+  auto cargs = std::make_shared<EvalArgs>();
+  auto check = std::make_shared<CheckArgs>();
+  auto* chk = app.add_subcommand(
+      "check", "CI regression: evaluate shipped policies on the baseline's fixed-seed scenarios "
+               "and fail below the baseline's Wilson margin");
+  chk->add_option("--baseline", check->baseline, "baseline JSON (e.g. reports/ci_baseline.json)")
+      ->required();
+  chk->add_flag("--update", check->update, "rewrite the baseline from this run instead of failing");
+  add_common(chk, *cargs);
+  chk->callback([cargs, check] { run_check(*cargs, *check); });
+}
+
 }  // namespace gear::cli

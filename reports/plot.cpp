@@ -230,8 +230,8 @@ void Axes::draw(cv::Mat& img, cv::Rect area) const {
   }
 
   // --- grid and ticks ---
-  const double xs = nice_step(x1 - x0, std::max(3, pr.width / 90));
-  const double ys = nice_step(y1 - y0, std::max(3, pr.height / 60));
+  const double xs = nice_step(x1 - x0, std::max(4, pr.width / 90));
+  const double ys = nice_step(y1 - y0, std::max(4, pr.height / 50));
   const auto xt = ticks(x0, x1, xs), yt = ticks(y0, y1, ys);
   for (double v : xt) {
     const int px = map(v, y0).x;

@@ -91,6 +91,14 @@ std::vector<std::string> write_eval_report(const EvalReport& report, const std::
   files.push_back("results.csv");
   write_text(stage.path / "summary.md", summary_markdown(report, paper ? &*paper : nullptr));
   files.push_back("summary.md");
+  for (const auto& [name, text] : options.extra_files) {
+    const fs::path rel = fs::path(name).lexically_normal();
+    if (rel.empty() || rel.is_absolute() || *rel.begin() == "..")
+      throw std::invalid_argument("write_eval_report: extra file '" + name + "' leaves DIR");
+    fs::create_directories((stage.path / rel).parent_path());
+    write_text(stage.path / rel, text);
+    files.push_back(rel.string());
+  }
   if (options.plots) {
     fs::create_directory(stage.path / "plots");
     for (const auto& f : write_eval_plots(report, (stage.path / "plots").string()))

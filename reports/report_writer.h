@@ -4,6 +4,7 @@
 //   DIR/results.json, DIR/results.csv, DIR/summary.md, DIR/plots/*.png
 #pragma once
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "reports/eval_report.h"
@@ -13,6 +14,8 @@ namespace gear::reports {
 struct WriteOptions {
   std::string paper_table;  // "" = search (reports/paper_table.h)
   bool plots = true;
+  // more files written into DIR with the rest: (name relative to DIR, content)
+  std::vector<std::pair<std::string, std::string>> extra_files;
 };
 
 // Refuses (std::runtime_error naming DIR) an output directory that is a file, or a

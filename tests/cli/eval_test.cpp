@@ -1,0 +1,216 @@
+// End-to-end tests of cli/cmd_eval.cpp: runs build/gear as a person would. Bad input
+// (malformed scenario, missing or corrupt policy, foreign --out) gives one error line,
+// exit 1 and leaves --out untouched; results.json numbers do not depend on --threads;
+// several --policy values give one report with a row set per policy; gear check passes
+// on the committed baseline and fails on a baseline the run cannot meet.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+const std::string kGear = std::string(GEAR_BINARY_DIR) + "/gear";
+const std::string kSrc = GEAR_SOURCE_DIR;
+
+struct GearRun {
+  int rc = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class Eval : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    tmp = fs::temp_directory_path() /
+          ("gear_eval_test_" + std::to_string(::getpid()) + "_" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(tmp);
+    fs::create_directories(tmp);
+  }
+  void TearDown() override { fs::remove_all(tmp); }
+
+  // runs gear with args from the source root; captures stdout and stderr
+  GearRun gear(const std::string& args) {
+    const std::string o = (tmp / "stdout.txt").string(), e = (tmp / "stderr.txt").string();
+    const std::string cmd = "cd '" + kSrc + "' && '" + kGear + "' " + args + " >'" + o +
+                            "' 2>'" + e + "'";
+    const int status = std::system(cmd.c_str());
+    GearRun r;
+    r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(o);
+    r.err = slurp(e);
+    fs::remove(o);
+    fs::remove(e);
+    return r;
+  }
+
+  // a directory holding an earlier result, to prove failures do not touch it
+  fs::path earlier_results() {
+    const fs::path out = tmp / "out";
+    fs::create_directories(out);
+    std::ofstream(out / "results.json") << "{\"earlier\": true}\n";
+    return out;
+  }
+
+  std::size_t entries(const fs::path& p) {
+    return static_cast<std::size_t>(std::distance(fs::directory_iterator(p), fs::directory_iterator()));
+  }
+
+  fs::path tmp;
+};
+
+TEST_F(Eval, MalformedScenarioLeavesOutUntouched) {
+  const fs::path out = earlier_results();
+  json sc = json::parse(slurp(kSrc + "/scenarios/smoke/hover.json"));
+  sc["episodez"] = 3;  // unknown key
+  const fs::path bad = tmp / "bad_scenario.json";
+  std::ofstream(bad) << sc.dump(2);
+  const GearRun r = gear("eval --policy geometric --scenario '" + bad.string() + "' --out '" +
+                     out.string() + "'");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find(bad.string()), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("episodez"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;  // one line
+  EXPECT_EQ(slurp(out / "results.json"), "{\"earlier\": true}\n");
+  EXPECT_EQ(entries(out), 1u);
+  EXPECT_EQ(entries(tmp), 2u);  // out/ and the bad scenario: nothing staged or left over
+}
+
+TEST_F(Eval, MissingAndCorruptPolicyLeaveOutUntouched) {
+  const fs::path out = tmp / "fresh";
+  GearRun r = gear("eval --policy '" + (tmp / "nope.policy").string() +
+               "' --scenario scenarios/smoke/hover.json --out '" + out.string() + "'");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("nope.policy"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+
+  const fs::path corrupt = tmp / "corrupt.policy";
+  std::ofstream(corrupt, std::ios::binary) << "not an agent\x01\x02\x03";
+  r = gear("eval --policy '" + corrupt.string() + "' --scenario scenarios/smoke/hover.json --out '" +
+           out.string() + "'");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("corrupt.policy"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+
+  const fs::path kept = earlier_results();
+  r = gear("eval --policy geometric --scenario scenarios/smoke/nonexistent.json --out '" +
+           kept.string() + "'");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("nonexistent.json"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(kept / "results.json"), "{\"earlier\": true}\n");
+}
+
+TEST_F(Eval, RefusesAForeignOutputDirectory) {
+  const fs::path mine = tmp / "mine";
+  fs::create_directories(mine);
+  std::ofstream(mine / "thesis.tex") << "keep";
+  const GearRun r = gear("eval --policy geometric --scenario scenarios/smoke/hover.json --episodes 2 "
+                     "--out '" + mine.string() + "'");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("results.json"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(mine / "thesis.tex"), "keep");
+  EXPECT_EQ(entries(mine), 1u);
+}
+
+TEST_F(Eval, SameNumbersForOneAndTwoThreads) {
+  const std::string common =
+      "eval --policy geometric --scenario scenarios/smoke/hover.json scenarios/smoke/flip.json "
+      "scenarios/smoke/roll.json scenarios/smoke/rotate.json --episodes 24 --no-plots ";
+  const GearRun r1 = gear(common + "--threads 1 --out '" + (tmp / "t1").string() + "'");
+  ASSERT_EQ(r1.rc, 0) << r1.err;
+  const GearRun r2 = gear(common + "--threads 2 --out '" + (tmp / "t2").string() + "'");
+  ASSERT_EQ(r2.rc, 0) << r2.err;
+  const json j1 = json::parse(slurp(tmp / "t1" / "results.json"));
+  const json j2 = json::parse(slurp(tmp / "t2" / "results.json"));
+  EXPECT_EQ(j1["threads"], 1);
+  EXPECT_EQ(j2["threads"], 2);
+  EXPECT_EQ(j1["results"], j2["results"]);
+  EXPECT_EQ(j1["scenarios"], j2["scenarios"]);
+  EXPECT_EQ(j1["env_steps"], j2["env_steps"]);
+  // the required keys, and the run summary's throughput line
+  EXPECT_EQ(j1["policy"], "geometric");
+  EXPECT_TRUE(j1["policy_sha256"].is_null());
+  EXPECT_EQ(j1["scenarios"].size(), 4u);
+  EXPECT_EQ(j1["scenarios"][0]["sha256"].get<std::string>().size(), 64u);
+  EXPECT_GE(j1["results"].size(), 4u * 2);  // at least id (or ood) + all per task
+  for (const auto& row : j1["results"])
+    for (const char* key : {"task", "split", "episodes", "success_rate", "success_ci", "scd",
+                            "error_mean", "error_name"})
+      EXPECT_TRUE(row.contains(key)) << key;
+  EXPECT_NE(r1.out.find("env-steps/s"), std::string::npos) << r1.out;
+  EXPECT_TRUE(fs::exists(tmp / "t1" / "summary.md"));
+  EXPECT_TRUE(fs::exists(tmp / "t1" / "results.csv"));
+  EXPECT_FALSE(fs::exists(tmp / "t1" / "plots"));
+}
+
+TEST_F(Eval, SeveralPoliciesOneReport) {
+  const GearRun r = gear("eval --policy geometric --policy geometric --scenario "
+                     "scenarios/smoke/hover.json --episodes 4 --seed 5 --record 2 --out '" +
+                     (tmp / "multi").string() + "'");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const json j = json::parse(slurp(tmp / "multi" / "results.json"));
+  EXPECT_TRUE(j["policy"].is_null());
+  ASSERT_EQ(j["policies"].size(), 2u);
+  EXPECT_EQ(j["policies"][1]["label"], "classical control #2");
+  EXPECT_EQ(j["seed"], 5);
+  EXPECT_EQ(j["scenarios"][0]["seed"], 5);
+  EXPECT_EQ(j["scenarios"][0]["episodes"], 4);
+  // identical policies, identical seeds: identical numbers in both row sets
+  std::vector<json> a, b;
+  for (const auto& row : j["results"]) (row["label"] == "classical control" ? a : b).push_back(row);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i]["success_rate"], b[i]["success_rate"]);
+    EXPECT_EQ(a[i]["error_mean"], b[i]["error_mean"]);
+  }
+  const std::string md = slurp(tmp / "multi" / "summary.md");
+  EXPECT_NE(md.find("| classical control | **ours** |"), std::string::npos);
+  EXPECT_NE(md.find("| classical control #2 | **ours** |"), std::string::npos);
+  EXPECT_TRUE(fs::exists(tmp / "multi" / "plots" / "trajectories_classical-control_smoke-hover.png"));
+}
+
+TEST_F(Eval, CheckPassesOnTheCommittedBaselineAndFailsBelowIt) {
+  const std::string baseline = kSrc + "/reports/ci_baseline.json";
+  GearRun r = gear("check --baseline '" + baseline + "' --no-plots --out '" + (tmp / "ok").string() + "'");
+  EXPECT_EQ(r.rc, 0) << r.out << r.err;
+  const json check = json::parse(slurp(tmp / "ok" / "check.json"));
+  EXPECT_EQ(check["pass"], true);
+
+  // a hover scenario no controller can pass (1 µm tolerance) against a baseline that
+  // records a perfect score must fail the check
+  json sc = json::parse(slurp(kSrc + "/scenarios/smoke/hover.json"));
+  sc["task_params"]["hover_pos_tol_m"] = 1e-6;
+  const fs::path hard = tmp / "hard_hover.json";
+  std::ofstream(hard) << sc.dump(2);
+  const json b = {{"format", "gear-baseline"},
+                  {"version", 1},
+                  {"scenarios", {hard.string()}},
+                  {"policies", {"geometric"}},
+                  {"entries",
+                   {{{"policy", "geometric"}, {"task", "hover"}, {"split", "all"},
+                     {"episodes", 64}, {"successes", 64}}}}};
+  const fs::path strict = tmp / "strict_baseline.json";
+  std::ofstream(strict) << b.dump(2);
+  r = gear("check --baseline '" + strict.string() + "' --no-plots --out '" + (tmp / "bad").string() + "'");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.out.find("REGRESSION"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("regression check failed"), std::string::npos) << r.err;
+  EXPECT_EQ(json::parse(slurp(tmp / "bad" / "check.json"))["pass"], false);
+}
+
+}  // namespace
