@@ -65,7 +65,7 @@ class EmlpNet final : public Network<T> {
   }
 
   struct C final : Network<T>::Cache {
-    Mat<T> x, c_in, xm, s0, z0, rs, rz, yraw, dyraw, drs, drz, ds[2], dz[2], dxm, dc, dg;
+    Mat<T> x, c_in, xf, dxf, dxf2, xm, s0, z0, rs, rz, yraw, dyraw, drs, drz, ds[2], dz[2], dxm, dc, dg;
     typename FilmGenerator<T>::Cache gc;
     typename EquiLinear<T>::Cache r1c;
     std::vector<typename EquiBlock<T>::Cache> bc;
@@ -95,14 +95,15 @@ class EmlpNet final : public Network<T> {
     // FiLM before grouping: per raw coordinate, x ⊙ (1 + Δγ) + β
     const Mat<T>* src = nullptr;
     if (prefilm) {
-      c.x = x;
-      c.xm = x;
+      // gathered into a contiguous block first: row-wise work on column-major data strides
+      // through memory and was the bulk of this network's cost
       const int nf = static_cast<int>(spec_.film_rows.size());
-      for (int k = 0; k < nf; ++k) {
-        const int r = spec_.film_rows[k];
-        c.xm.row(r).array() =
-            x.row(r).array() * (T(1) + c.gc.g.row(k).array()) + c.gc.g.row(nf + k).array();
-      }
+      c.x = x;
+      c.xf = x(spec_.film_rows, Eigen::all);
+      c.xm = x;
+      c.dxf.resize(nf, B);
+      film_forward<T>(c.xf, c.gc.g.topRows(nf), c.gc.g.bottomRows(nf), c.dxf);
+      c.xm(spec_.film_rows, Eigen::all) = c.dxf;
       src = &c.xm;
     } else {
       c.x = x;
@@ -196,12 +197,10 @@ class EmlpNet final : public Network<T> {
     if (prefilm) {
       const int nf = static_cast<int>(spec_.film_rows.size());
       c.dg.resize(gen_.out_dim, B);
-      for (int k = 0; k < nf; ++k) {
-        const int r = spec_.film_rows[k];
-        c.dg.row(k).array() = c.dxm.row(r).array() * c.x.row(r).array();
-        c.dg.row(nf + k) = c.dxm.row(r);
-        c.dxm.row(r).array() *= T(1) + c.gc.g.row(k).array();
-      }
+      c.dxf = c.dxm(spec_.film_rows, Eigen::all);
+      film_backward<T>(c.xf, c.gc.g.topRows(nf), c.dxf, c.dg.topRows(nf), c.dg.bottomRows(nf),
+                       &c.dxf2);
+      c.dxm(spec_.film_rows, Eigen::all) = c.dxf2;
     }
     if (prefilm || ifilm) gen_.backward(theta, c.c_in, c.dg, c.gc, grad, dx ? &c.dc : nullptr);
     if (dx) {
