@@ -1,7 +1,8 @@
 // CI regression check (SPEC §8): a committed baseline of per-policy, per-task success
 // counts on fixed-seed scenarios; a fresh evaluation fails an entry when its success rate
 // falls below the baseline's 95 % Wilson lower bound. Baselines are JSON
-// (metrics/baseline_json.cpp; format in docs/ and in scenarios/ci/baseline.json).
+// (metrics/baseline_json.cpp documents the format; reports/ci_baseline.json is the
+// committed one, rewritten by `gear check --update`).
 #pragma once
 #include <string>
 #include <utility>

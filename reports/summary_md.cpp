@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "harness/task.h"
+
 namespace gear::reports {
 namespace {
 
@@ -11,17 +13,6 @@ std::string fmt(const char* f, double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, f, v);
   return buf;
-}
-
-// Table I column heads of each task's primary error
-const char* error_head(harness::Task t) {
-  switch (t) {
-    case harness::Task::hover: return "Hover.Err (m)";
-    case harness::Task::flip: return "Ang.Err (rad/s)";
-    case harness::Task::roll: return "Roll.Err (rad)";
-    case harness::Task::rotate: return "Vel.Err (m/s)";
-  }
-  return "Err";
 }
 
 const char* task_head(harness::Task t) {
@@ -104,7 +95,7 @@ std::string summary_markdown(const EvalReport& r, const PaperTable* paper) {
     out << " (not found: pass --paper-table FILE to show it)";
   out << ".\n\n| Method | Source |";
   for (harness::Task t : harness::kAllTasks)
-    out << ' ' << task_head(t) << " SR (%) ↑ | " << task_head(t) << " SCD ↓ | " << error_head(t)
+    out << ' ' << task_head(t) << " SR (%) ↑ | " << task_head(t) << " SCD ↓ | " << harness::error_name(t)
         << " ↓ |";
   out << "\n|---|---|";
   for (int i = 0; i < harness::kTaskCount; ++i) out << "---:|---:|---:|";

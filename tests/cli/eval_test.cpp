@@ -152,6 +152,15 @@ TEST_F(Eval, SameNumbersForOneAndTwoThreads) {
     for (const char* key : {"task", "split", "episodes", "success_rate", "success_ci", "scd",
                             "error_mean", "error_name"})
       EXPECT_TRUE(row.contains(key)) << key;
+  // the flip scenario holds commands inside and outside its training range: id + ood = all
+  int id = -1, ood = -1, all = -1;
+  for (const auto& row : j1["results"])
+    if (row["task"] == "flip")
+      (row["split"] == "id" ? id : row["split"] == "ood" ? ood : all) = row["episodes"];
+  EXPECT_GT(id, 0);
+  EXPECT_GT(ood, 0);
+  EXPECT_EQ(id + ood, all);
+  EXPECT_EQ(all, 24);
   EXPECT_NE(r1.out.find("env-steps/s"), std::string::npos) << r1.out;
   EXPECT_TRUE(fs::exists(tmp / "t1" / "summary.md"));
   EXPECT_TRUE(fs::exists(tmp / "t1" / "results.csv"));
