@@ -2,6 +2,17 @@
 // (control.substeps Bullet substeps of 1 ms). Envs are split into contiguous ranges over
 // worker threads; each worker owns one Bullet world. Results do not depend on the thread
 // count (bodies never interact).
+//
+// Decisions written down here:
+// - Threads: worker 0 is the calling thread, so n_threads = 2 means one extra thread.
+// - Each env's rate controller uses that env's own (possibly randomised) inertia and gains,
+//   i.e. the firmware is matched to the airframe it flies.
+// - Per substep the motor lag is advanced first and the force/torque of the resulting
+//   thrusts is applied over the substep (zero-order hold at the lagged value).
+// - Physics terminations are checked once per policy step, after the read-out; a
+//   terminated env is taken out of its Bullet world (frozen) until the next reset().
+// - Envs start (after construction) at the default QuadState with hover thrust, nominal
+//   params, status running.
 #pragma once
 #include <Eigen/Core>
 #include <functional>

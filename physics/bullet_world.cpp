@@ -43,11 +43,15 @@ void conserving_gyroscopic_step(btRigidBody& body, double dt) {
   const Eigen::Vector3d w0(wb_f.x(), wb_f.y(), wb_f.z());
   const Eigen::Vector3d L = w0.cwiseQuotient(inv_J);
   Eigen::Vector3d w = w0;
-  // contraction factor ~ dt |w| (0.02 at 20 rad/s): four iterations reach double rounding
-  for (int it = 0; it < 4; ++it) {
+  // contraction factor ~ dt |w| (0.02 at 20 rad/s): the third iterate is within ~1e-7 of
+  // the fixed point relative to the step's rate change
+  for (int it = 0; it < 3; ++it) {
     const double n = w.norm();
-    Eigen::Vector3d L1 = L;
-    if (n * dt > 0.0) L1 = Eigen::AngleAxisd(-n * dt, w / n) * L;
+    if (!(n * dt > 0.0)) break;
+    // Rodrigues: rotate L by -n dt about w / n
+    const Eigen::Vector3d k = w / n;
+    const double c = std::cos(n * dt), s = -std::sin(n * dt);
+    const Eigen::Vector3d L1 = L * c + k.cross(L) * s + k * (k.dot(L) * (1 - c));
     w = inv_J.cwiseProduct(L1);
   }
   const Eigen::Vector3d dw = w - w0;
