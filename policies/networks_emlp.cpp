@@ -65,7 +65,7 @@ class EmlpNet final : public Network<T> {
   }
 
   struct C final : Network<T>::Cache {
-    Mat<T> x, c_in, xf, dxf, dxf2, xm, s0, z0, rs, rz, yraw, dyraw, drs, drz, ds[2], dz[2], dxm, dc, dg;
+    Mat<T> x, c_in, xf, dxf, dxf2, xm, s0, z0, rs, rz, yraw, dyraw, drs, drz, ds[2], dz[2], ds_in, dz_in, dxm, dc, dg;
     typename FilmGenerator<T>::Cache gc;
     typename EquiLinear<T>::Cache r1c;
     std::vector<typename EquiBlock<T>::Cache> bc;
@@ -175,13 +175,18 @@ class EmlpNet final : public Network<T> {
     }
     if (ifilm) c.dg.resize(gen_.out_dim, B);
     const bool need_input_grad = dx != nullptr || prefilm;
+    // hidden-block gradients ping-pong between two equally sized buffers; the input
+    // gradients get their own (a buffer that changed size every call would be
+    // reallocated every call)
     for (int l = Lb - 1; l >= 0; --l) {
       const Mat<T>& s_in = l > 0 ? c.bc[l - 1].s_out : c.s0;
       const Mat<T>& z_in = l > 0 ? c.bc[l - 1].z_out : c.z0;
       const bool want = l > 0 || need_input_grad;
+      Mat<T>* ds = l > 0 ? &c.ds[1 - cur] : &c.ds_in;
+      Mat<T>* dz = l > 0 ? &c.dz[1 - cur] : &c.dz_in;
       blocks_[l].backward(theta, s_in, z_in, c.ds[cur], c.dz[cur], c.bc[l], grad,
-                          want ? &c.ds[1 - cur] : nullptr, want ? &c.dz[1 - cur] : nullptr,
-                          ifilm ? &c.gc.g : nullptr, ifilm ? &c.dg : nullptr, mod_row_[l]);
+                          want ? ds : nullptr, want ? dz : nullptr, ifilm ? &c.gc.g : nullptr,
+                          ifilm ? &c.dg : nullptr, mod_row_[l]);
       cur = 1 - cur;
     }
     if (!need_input_grad) {
@@ -191,9 +196,9 @@ class EmlpNet final : public Network<T> {
     // ungroup: gradient w.r.t. the (modulated) raw rows
     const int P = static_cast<int>(spec_.z_pairs.size());
     c.dxm.setZero(spec_.in_dim, B);
-    c.dxm(spec_.s_rows, Eigen::all) += c.ds[cur];
-    c.dxm(zx_rows_, Eigen::all) += c.dz[cur].topRows(P);
-    c.dxm(zy_rows_, Eigen::all) += c.dz[cur].bottomRows(P);
+    c.dxm(spec_.s_rows, Eigen::all) += c.ds_in;
+    c.dxm(zx_rows_, Eigen::all) += c.dz_in.topRows(P);
+    c.dxm(zy_rows_, Eigen::all) += c.dz_in.bottomRows(P);
     if (prefilm) {
       const int nf = static_cast<int>(spec_.film_rows.size());
       c.dg.resize(gen_.out_dim, B);
