@@ -111,6 +111,9 @@ void run_fly(const FlyArgs& a) {
   if (fs::exists(a.out) && !fs::is_directory(a.out))
     throw std::runtime_error("--out " + a.out + ": exists and is not a directory");
 
+  if (opt.manual_stdin)
+    std::fprintf(stderr, "gear fly: flying %s in real time; press Enter for each manual step\n",
+                 seq.name.c_str());
   const harness::FlyResult res = harness::fly_sequence(seq, *policy, opt);
 
   // aggregate

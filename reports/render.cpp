@@ -82,7 +82,7 @@ FollowCamera::FollowCamera(const std::vector<harness::FlightSample>& samples,
   }
   const double el = o.cam_elevation_rad;
   dir_w_ = Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-  distance_m_ = o.cam_distance_m > 0 ? o.cam_distance_m : std::clamp(1.4 * extent + 1.6, 2.0, 9.0);
+  distance_m_ = o.cam_distance_m > 0 ? o.cam_distance_m : std::clamp(1.0 * extent + 1.4, 2.0, 7.0);
   target_w_ = samples.empty() ? Eigen::Vector3d(0, 0, 2) : samples.front().p_w;
 }
 

@@ -19,7 +19,7 @@ struct RenderOptions {
   bool write_frames = true;        // DIR/frames/frame_NNNNN.png
   bool write_video = true;         // DIR/flight.mp4 (verified by reading it back)
   int strip_frames = 6;            // DIR/strip.png: this many frames side by side, 0: none
-  int strip_height = 180;          // pixels of each strip tile
+  int strip_height = 225;          // pixels of each strip tile
   DroneLook look;
   // camera; NaN / 0: chosen from the trajectory
   double cam_azimuth_rad = std::numeric_limits<double>::quiet_NaN();  // view direction yaw

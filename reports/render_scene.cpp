@@ -133,7 +133,7 @@ struct SceneRenderer::Impl {
     // a filled plane, pushed back in depth so the grid lines on it always win
     glEnable(GL_POLYGON_OFFSET_FILL);
     glPolygonOffset(1.0f, 1.0f);
-    glColor3d(0.42, 0.45, 0.40);
+    glColor3d(0.47, 0.46, 0.44);
     glBegin(GL_QUADS);
     const double big = 60;
     glVertex3d(centre.x() - big, centre.y() - big, 0);
@@ -170,7 +170,8 @@ struct SceneRenderer::Impl {
     const auto& tr = *sc.trail;
     const auto by_time = [](const TrailPoint& a, double t) { return a.t_s < t; };
     const auto first = std::lower_bound(tr.begin(), tr.end(), sc.t_s - sc.trail_s, by_time);
-    glLineWidth(3.0f);
+    // about 4 px at 720 lines, at least 2
+    glLineWidth(std::max(2.0f, float(ctx.height()) / 180.0f));
     glBegin(GL_LINES);
     for (auto it = first; it + 1 != tr.end() && (it + 1)->t_s <= sc.t_s + 1e-9; ++it) {
       const auto& b = *(it + 1);

@@ -29,7 +29,7 @@ Eigen::Vector3d project_to_pixel(const Camera& cam, int width, int height,
 
 // how the drone is drawn (gear_fpv proportions)
 struct DroneLook {
-  double scale = 2.0;             // drawn enlarged so it reads at video size (−)
+  double scale = 3.0;             // drawn enlarged so it reads at video size (−)
   double arm_m = 0.0745;          // centre to motor (half the 0.149 m diagonal)
   double rotor_radius_m = 0.032;  // propeller disc radius
   double body_m[3] = {0.07, 0.045, 0.025};  // body box extents x, y, z

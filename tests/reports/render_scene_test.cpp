@@ -19,7 +19,10 @@ constexpr int kW = 160, kH = 120;
 // the renderer, or a skip with the reason when this machine has no EGL display at all
 std::unique_ptr<SceneRenderer> open_or_skip(std::string& why) {
   try {
-    return std::make_unique<SceneRenderer>(kW, kH);
+    // the scene is laid out for this drone size (the rotor discs clear the body centre)
+    DroneLook look;
+    look.scale = 2.0;
+    return std::make_unique<SceneRenderer>(kW, kH, look);
   } catch (const RenderError& e) {
     why = e.what();
     return nullptr;
