@@ -34,8 +34,10 @@ std::string egl_error_name(EGLint e) {
 }
 
 [[noreturn]] void fail(const std::string& what) {
-  throw RenderError("offscreen rendering: " + what + " (" + egl_error_name(eglGetError()) +
-                    "); rendering needs EGL with the surfaceless platform, e.g. Mesa's "
+  const EGLint e = eglGetError();
+  const std::string code = e == EGL_SUCCESS ? "" : " (" + egl_error_name(e) + ")";
+  throw RenderError("offscreen rendering: " + what + code +
+                    "; rendering needs EGL with the surfaceless platform, e.g. Mesa's "
                     "libegl-mesa0 + libgl1-mesa-dri (llvmpipe works without a GPU)");
 }
 
