@@ -45,9 +45,12 @@ json num_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); 
 
 std::string trigger_text(const harness::Trigger& t) {
   switch (t.kind) {
-    case harness::TriggerKind::start: return "start";
-    case harness::TriggerKind::after_previous: return "after_previous";
-    case harness::TriggerKind::manual: return "manual";
+    case harness::TriggerKind::start:
+      return "start";
+    case harness::TriggerKind::after_previous:
+      return "after_previous";
+    case harness::TriggerKind::manual:
+      return "manual";
     case harness::TriggerKind::at_time: {
       char buf[64];
       std::snprintf(buf, sizeof buf, "at_time %.3g s since %s", t.at_s,
@@ -178,24 +181,23 @@ void run_fly(const FlyArgs& a) {
                         {"reason", e.reason},
                         {"steps", es}});
   }
-  const json out = {
-      {"sequence", {{"path", seq.path}, {"sha256", seq.sha256}, {"name", seq.name}}},
-      {"policy", a.policy},
-      {"policy_sha256", policy_sha},
-      {"variant", variant},
-      {"episodes", n},
-      {"randomize", a.randomize},
-      {"seed", opt.seed},
-      {"manual", has_manual ? (opt.manual_stdin ? "stdin" : a.manual_times) : ""},
-      {"success_rate", double(successes) / n},
-      {"success_ci", {ci.lo, ci.hi}},
-      {"successes", successes},
-      {"exit_counts", exits},
-      {"steps", steps},
-      {"results", episodes},
-      {"env_steps", res.env_steps},
-      {"wall_s", res.wall_s},
-      {"git_rev", git_rev()}};
+  const json out = {{"sequence", {{"path", seq.path}, {"sha256", seq.sha256}, {"name", seq.name}}},
+                    {"policy", a.policy},
+                    {"policy_sha256", policy_sha},
+                    {"variant", variant},
+                    {"episodes", n},
+                    {"randomize", a.randomize},
+                    {"seed", opt.seed},
+                    {"manual", has_manual ? (opt.manual_stdin ? "stdin" : a.manual_times) : ""},
+                    {"success_rate", double(successes) / n},
+                    {"success_ci", {ci.lo, ci.hi}},
+                    {"successes", successes},
+                    {"exit_counts", exits},
+                    {"steps", steps},
+                    {"results", episodes},
+                    {"env_steps", res.env_steps},
+                    {"wall_s", res.wall_s},
+                    {"git_rev", git_rev()}};
 
   // outputs
   fs::create_directories(a.out);
@@ -214,13 +216,14 @@ void run_fly(const FlyArgs& a) {
 
   // summary
   std::printf("%s with %s: %d/%d repetitions succeeded (%.1f %%, 95 %% CI [%.1f, %.1f] %%)%s\n",
-              seq.name.c_str(), variant.c_str(), successes, n, 100.0 * successes / n,
-              100.0 * ci.lo, 100.0 * ci.hi, a.randomize ? ", randomised" : "");
+              seq.name.c_str(), variant.c_str(), successes, n, 100.0 * successes / n, 100.0 * ci.lo,
+              100.0 * ci.hi, a.randomize ? ", randomised" : "");
   for (const auto& s : steps) {
     std::printf("  step %d %-14s %-7s %-36s reached %5.1f %%", s["index"].get<int>(),
                 s["name"].get<std::string>().c_str(), s["task"].get<std::string>().c_str(),
                 s["trigger"].get<std::string>().c_str(), 100 * s["reached_rate"].get<double>());
-    if (!s["done_rate"].is_null()) std::printf("  done %5.1f %%", 100 * s["done_rate"].get<double>());
+    if (!s["done_rate"].is_null())
+      std::printf("  done %5.1f %%", 100 * s["done_rate"].get<double>());
     if (!s["mean_error"].is_null())
       std::printf("  %s %.3f", s["error_name"].get<std::string>().c_str(),
                   s["mean_error"].get<double>());

@@ -41,8 +41,7 @@ void run_render(const RenderArgs& a) {
   std::printf("rendered %d frames (%.2f s of flight at %.0f fps, %dx%d) in %.1f s with %s\n",
               s.frames, s.flight_s, o.fps, o.width, o.height, s.wall_s, s.renderer.c_str());
   if (!s.video_path.empty())
-    std::printf("video: %s (%d frames decoded back)\n", s.video_path.c_str(),
-                s.video_frames_read);
+    std::printf("video: %s (%d frames decoded back)\n", s.video_path.c_str(), s.video_frames_read);
   if (!s.frames_dir.empty()) std::printf("frames: %s\n", s.frames_dir.c_str());
   if (!s.strip_path.empty()) std::printf("strip: %s\n", s.strip_path.c_str());
   nlohmann::json j = {{"frames", s.frames},
@@ -69,8 +68,7 @@ void add_render(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", args->out, "output directory")->required();
-  cmd->add_option("--fps", args->fps, "frames per second of flight time")
-      ->capture_default_str();
+  cmd->add_option("--fps", args->fps, "frames per second of flight time")->capture_default_str();
   cmd->add_option("--size", args->size, "frame size WIDTHxHEIGHT (even)")->capture_default_str();
   cmd->add_option("--trail", args->trail_s, "trail fade time (s)")->capture_default_str();
   cmd->add_option("--strip", args->strip, "frames in the preview strip (0: none)")

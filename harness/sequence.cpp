@@ -66,14 +66,19 @@ int Sequencer::update(double t_s, bool active_complete, int manual_events) {
   const Trigger& tr = seq_.steps[active_ + 1].trigger;
   bool fire = false;
   switch (tr.kind) {
-    case TriggerKind::start: break;  // rejected by the loader after step 0
-    case TriggerKind::after_previous: fire = active_complete; break;
+    case TriggerKind::start:
+      break;  // rejected by the loader after step 0
+    case TriggerKind::after_previous:
+      fire = active_complete;
+      break;
     case TriggerKind::at_time: {
       const double base = tr.since == TimeBase::start ? 0.0 : since_s_;
       fire = t_s >= base + tr.at_s - kTimeEps;
       break;
     }
-    case TriggerKind::manual: fire = manual_events > 0; break;
+    case TriggerKind::manual:
+      fire = manual_events > 0;
+      break;
   }
   if (fire) {
     ++active_;

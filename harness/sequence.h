@@ -113,7 +113,7 @@ class Sequencer {
   };
 
   explicit Sequencer(const Sequence& seq);  // keeps a reference: seq must outlive it
-  void reset();                              // step 0 active at t = 0
+  void reset();                             // step 0 active at t = 0
 
   // after each policy step, at time t_s (since the sequence start): active_complete says
   // whether the active step's completion predicate holds now; manual_events counts the
@@ -138,9 +138,12 @@ class Sequencer {
 
 constexpr const char* to_string(Sequencer::Phase p) {
   switch (p) {
-    case Sequencer::Phase::running: return "running";
-    case Sequencer::Phase::finished: return "finished";
-    case Sequencer::Phase::timed_out: return "timed_out";
+    case Sequencer::Phase::running:
+      return "running";
+    case Sequencer::Phase::finished:
+      return "finished";
+    case Sequencer::Phase::timed_out:
+      return "timed_out";
   }
   return "?";
 }

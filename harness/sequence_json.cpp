@@ -58,8 +58,7 @@ class Reader {
 
   double number(const json& v, const std::string& key, double lo, double hi,
                 bool lo_open = false) const {
-    const std::string range =
-        std::string(lo_open ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + "]";
+    const std::string range = std::string(lo_open ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + "]";
     if (!v.is_number()) fail(key, &v, "expected a number in " + range);
     const double x = v.get<double>();
     if (!std::isfinite(x) || (lo_open ? x <= lo : x < lo) || x > hi)
@@ -93,9 +92,12 @@ Trigger read_trigger(const Reader& rd, const json& v, const std::string& key) {
   Trigger tr;
   if (v.is_string()) {
     const std::string s = v.get<std::string>();
-    if (s == "start") tr.kind = TriggerKind::start;
-    else if (s == "after_previous") tr.kind = TriggerKind::after_previous;
-    else if (s == "manual") tr.kind = TriggerKind::manual;
+    if (s == "start")
+      tr.kind = TriggerKind::start;
+    else if (s == "after_previous")
+      tr.kind = TriggerKind::after_previous;
+    else if (s == "manual")
+      tr.kind = TriggerKind::manual;
     else
       rd.fail(key, &v,
               "expected \"start\", \"after_previous\", \"manual\" or "
@@ -111,9 +113,12 @@ Trigger read_trigger(const Reader& rd, const json& v, const std::string& key) {
   tr.at_s = rd.number(v["at_time"], key + ".at_time", 0, 600);
   if (v.contains("since")) {
     const std::string s = rd.string(v["since"], key + ".since");
-    if (s == "previous") tr.since = TimeBase::previous;
-    else if (s == "start") tr.since = TimeBase::start;
-    else rd.fail(key + ".since", &v["since"], "expected \"previous\" or \"start\"");
+    if (s == "previous")
+      tr.since = TimeBase::previous;
+    else if (s == "start")
+      tr.since = TimeBase::start;
+    else
+      rd.fail(key + ".since", &v["since"], "expected \"previous\" or \"start\"");
   }
   return tr;
 }
@@ -135,7 +140,9 @@ SequenceStep read_step(const Reader& rd, const json& j, int index) {
       required = {"target"};
       optional.insert("yaw");
       break;
-    case Task::rotate: required = {"scalar", "centre"}; break;
+    case Task::rotate:
+      required = {"scalar", "centre"};
+      break;
     case Task::flip:
     case Task::roll:
       required = {"scalar"};
@@ -145,18 +152,24 @@ SequenceStep read_step(const Reader& rd, const json& j, int index) {
   required.insert("task");
   rd.keys(j, w, required, optional);
 
-  st.name = j.contains("name") ? rd.string(j["name"], w + ".name")
-                               : std::string(to_string(st.cmd.task));
+  st.name =
+      j.contains("name") ? rd.string(j["name"], w + ".name") : std::string(to_string(st.cmd.task));
   // command scalar, in the ranges the tasks are defined for
   switch (st.cmd.task) {
-    case Task::hover: st.cmd.scalar = 0; break;
-    case Task::flip: st.cmd.scalar = rd.number(j["scalar"], w + ".scalar", 0, 20, true); break;
+    case Task::hover:
+      st.cmd.scalar = 0;
+      break;
+    case Task::flip:
+      st.cmd.scalar = rd.number(j["scalar"], w + ".scalar", 0, 20, true);
+      break;
     case Task::roll: {
       st.cmd.scalar = rd.number(j["scalar"], w + ".scalar", -10, 10);
       if (st.cmd.scalar == 0) rd.fail(w + ".scalar", &j["scalar"], "expected non-zero turns N");
       break;
     }
-    case Task::rotate: st.cmd.scalar = rd.number(j["scalar"], w + ".scalar", -10, 10); break;
+    case Task::rotate:
+      st.cmd.scalar = rd.number(j["scalar"], w + ".scalar", -10, 10);
+      break;
   }
 
   // geometry: a point (or the position when the step starts) and a yaw (or the heading)
@@ -195,8 +208,7 @@ SequenceStep read_step(const Reader& rd, const json& j, int index) {
         if (v.is_string() && v.get<std::string>() == "current") {
           st.anchor_from_state = true;
         } else {
-          if (!v.is_array())
-            rd.fail(w + ".start", &v, "expected [x, y, z] (m) or \"current\"");
+          if (!v.is_array()) rd.fail(w + ".start", &v, "expected [x, y, z] (m) or \"current\"");
           st.geometry.anchor_w = rd.vec3(v, w + ".start", -kPosMax, kPosMax);
           st.anchor_from_state = false;
         }
@@ -271,7 +283,8 @@ Sequence parse_sequence(const std::string& text, const std::string& path) {
     rd.keys(r, "randomize", {},
             {"position_m", "velocity_m_s", "yaw_rad", "tilt_rad", "rate_rad_s", "physics_level"});
     SequenceRandomization& z = seq.randomize;
-    if (r.contains("position_m")) z.position_m = rd.number(r["position_m"], "randomize.position_m", 0, 1);
+    if (r.contains("position_m"))
+      z.position_m = rd.number(r["position_m"], "randomize.position_m", 0, 1);
     if (r.contains("velocity_m_s"))
       z.velocity_m_s = rd.number(r["velocity_m_s"], "randomize.velocity_m_s", 0, 2);
     if (r.contains("yaw_rad")) z.yaw_rad = rd.number(r["yaw_rad"], "randomize.yaw_rad", 0, kPi);

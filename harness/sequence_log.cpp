@@ -10,12 +10,11 @@
 namespace gear::harness {
 namespace {
 
-const char* const kColumns[] = {"t",  "px", "py", "pz", "vx", "vy",     "vz",     "qw",
-                                "qx", "qy", "qz", "wx", "wy", "wz",     "f1",     "f2",
-                                "f3", "f4", "step", "task", "scalar", "px_des", "py_des",
-                                "pz_des"};
-const char* const kRequired[] = {"t", "px", "py", "pz", "qw", "qx", "qy", "qz",
-                                 "f1", "f2", "f3", "f4", "step"};
+const char* const kColumns[] = {"t",  "px", "py",   "pz",   "vx",     "vy",     "vz",     "qw",
+                                "qx", "qy", "qz",   "wx",   "wy",     "wz",     "f1",     "f2",
+                                "f3", "f4", "step", "task", "scalar", "px_des", "py_des", "pz_des"};
+const char* const kRequired[] = {"t",  "px", "py", "pz", "qw", "qx",  "qy",
+                                 "qz", "f1", "f2", "f3", "f4", "step"};
 
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> out;
@@ -103,8 +102,7 @@ std::vector<FlightSample> read_flight_csv(const std::string& path) {
       throw FlightLogError(where("qw") + ": quaternion norm " + std::to_string(qn) +
                            " (expected a unit quaternion)");
     s.q_wb.normalize();
-    if (has("wx") && has("wy") && has("wz"))
-      s.omega_b = {number("wx"), number("wy"), number("wz")};
+    if (has("wx") && has("wy") && has("wz")) s.omega_b = {number("wx"), number("wy"), number("wz")};
     s.motor_thrust_n = {number("f1"), number("f2"), number("f3"), number("f4")};
     const double step = number("step");
     if (step < 0 || step != std::floor(step))
@@ -122,8 +120,7 @@ std::vector<FlightSample> read_flight_csv(const std::string& path) {
     if (has("px_des") && has("py_des") && has("pz_des"))
       s.p_des_w = {number("px_des"), number("py_des"), number("pz_des")};
     if (!out.empty() && s.t_s <= out.back().t_s)
-      throw FlightLogError(where("t") + ": time " + cells[col.at("t")] +
-                           " does not increase");
+      throw FlightLogError(where("t") + ": time " + cells[col.at("t")] + " does not increase");
     out.push_back(s);
   }
   if (out.empty()) throw FlightLogError(path + ": no samples after the header");

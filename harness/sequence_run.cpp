@@ -202,8 +202,8 @@ FlyResult fly_sequence(const Sequence& seq, const Policy& policy, const FlyOptio
           if (!sl.running) continue;
           const physics::QuadState& s = sim.state(b);
           const RelativeState rel = relative_state(s, sl.tracker.reference(s));
-          write_actor_obs(rel, sl.prev_action, sl.tracker.command().task,
-                          sl.tracker.obs_scalar(), obs_m.col(b).data());
+          write_actor_obs(rel, sl.prev_action, sl.tracker.command().task, sl.tracker.obs_scalar(),
+                          obs_m.col(b).data());
         }
         policy.act(obs_m.middleCols(b0, e0 - b0), act_m.middleCols(b0, e0 - b0));
         for (int b = b0; b < e0; ++b) {
@@ -289,8 +289,9 @@ FlyResult fly_sequence(const Sequence& seq, const Policy& policy, const FlyOptio
             finish(ok, ok ? ExitStatus::success : ExitStatus::timeout,
                    ok ? "ok"
                       : "final " + std::string(to_string(seq.steps[k].cmd.task)) +
-                            " criterion not met (" + std::string(error_name(seq.steps[k].cmd.task)) +
-                            " = " + std::to_string(sl.tracker.error(s)) + ")");
+                            " criterion not met (" +
+                            std::string(error_name(seq.steps[k].cmd.task)) + " = " +
+                            std::to_string(sl.tracker.error(s)) + ")");
           } else if (ph == Sequencer::Phase::timed_out) {
             finish(false, ExitStatus::timeout,
                    "steps[" + std::to_string(k) + "] (" + seq.steps[k].name + ") timed out after " +

@@ -43,7 +43,7 @@ struct StepResult {
   double t_end_s = std::numeric_limits<double>::quiet_NaN();
   bool done = false;  // completion predicate held while active
   double time_to_done_s = std::numeric_limits<double>::quiet_NaN();  // since the step began
-  double error = std::numeric_limits<double>::quiet_NaN();  // primary error at its end
+  double error = std::numeric_limits<double>::quiet_NaN();           // primary error at its end
   bool criterion = false;  // the task's success criterion at its end
 };
 
@@ -59,9 +59,9 @@ struct SequenceEpisode {
   bool success = false;
   ExitStatus exit = ExitStatus::running;
   Sequencer::Phase phase = Sequencer::Phase::running;
-  int last_step = 0;      // step active when it ended
+  int last_step = 0;  // step active when it ended
   double t_end_s = 0;
-  std::string reason;     // one line: why it failed, or "ok"
+  std::string reason;  // one line: why it failed, or "ok"
   std::vector<StepResult> steps;
   std::vector<TriggerEvent> events;
   std::vector<FlightSample> log;  // recorded repetitions only (t = 0 first)

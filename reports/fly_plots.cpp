@@ -135,17 +135,21 @@ void write_fly_plots(const harness::Sequence& seq, const std::vector<SequenceEpi
     const SequenceEpisode& ep = *eps.front();
     cv::Mat img = plot::figure(1400, 1240);
     const int h = 300;
-    series(seq, ep, "position", "m", {"x", "y", "z"},
-           [](const FlightSample& s, int c) { return s.p_w[c]; }, true)
+    series(
+        seq, ep, "position", "m", {"x", "y", "z"},
+        [](const FlightSample& s, int c) { return s.p_w[c]; }, true)
         .draw(img, cv::Rect(0, 40, 1400, h));
-    series(seq, ep, "velocity", "m/s", {"vx", "vy", "vz"},
-           [](const FlightSample& s, int c) { return s.v_w[c]; }, false)
+    series(
+        seq, ep, "velocity", "m/s", {"vx", "vy", "vz"},
+        [](const FlightSample& s, int c) { return s.v_w[c]; }, false)
         .draw(img, cv::Rect(0, 40 + h, 1400, h));
-    series(seq, ep, "body rates", "rad/s", {"wx", "wy", "wz"},
-           [](const FlightSample& s, int c) { return s.omega_b[c]; }, false)
+    series(
+        seq, ep, "body rates", "rad/s", {"wx", "wy", "wz"},
+        [](const FlightSample& s, int c) { return s.omega_b[c]; }, false)
         .draw(img, cv::Rect(0, 40 + 2 * h, 1400, h));
-    series(seq, ep, "motor thrusts", "N", {"f1", "f2", "f3", "f4"},
-           [](const FlightSample& s, int c) { return s.motor_thrust_n[c]; }, false)
+    series(
+        seq, ep, "motor thrusts", "N", {"f1", "f2", "f3", "f4"},
+        [](const FlightSample& s, int c) { return s.motor_thrust_n[c]; }, false)
         .draw(img, cv::Rect(0, 40 + 3 * h, 1400, h));
     plot::suptitle(img, seq.name + ": repetition " + std::to_string(ep.index) +
                             " time series (shading: active step)");

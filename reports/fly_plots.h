@@ -15,7 +15,6 @@ namespace gear::reports {
 // episodes with a flight log are drawn, the first one in colour; throws
 // std::runtime_error naming the path when a PNG cannot be written
 void write_fly_plots(const harness::Sequence& seq,
-                     const std::vector<harness::SequenceEpisode>& episodes,
-                     const std::string& dir);
+                     const std::vector<harness::SequenceEpisode>& episodes, const std::string& dir);
 
 }  // namespace gear::reports

@@ -43,8 +43,8 @@ void check_options(const RenderOptions& o) {
   if (!(o.fps >= 1 && o.fps <= 240))
     throw RenderError("render: fps " + std::to_string(o.fps) + " outside [1, 240]");
   if (o.width % 2 || o.height % 2)
-    throw RenderError("render: size " + std::to_string(o.width) + "x" +
-                      std::to_string(o.height) + " must be even per side (MP4 encoders)");
+    throw RenderError("render: size " + std::to_string(o.width) + "x" + std::to_string(o.height) +
+                      " must be even per side (MP4 encoders)");
   if (!(o.trail_s > 0)) throw RenderError("render: trail_s must be > 0");
   if (o.strip_frames < 0 || o.strip_frames > 24)
     throw RenderError("render: strip_frames outside [0, 24]");
@@ -160,8 +160,8 @@ RenderSummary render_flight(const std::vector<harness::FlightSample>& samples,
     video.open(video_path.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), o.fps,
                cv::Size(o.width, o.height));
     if (!video.isOpened())
-      throw RenderError("render: OpenCV cannot open an 'mp4v' writer for " +
-                        video_path.string() + " (is OpenCV built with FFmpeg?)");
+      throw RenderError("render: OpenCV cannot open an 'mp4v' writer for " + video_path.string() +
+                        " (is OpenCV built with FFmpeg?)");
   }
 
   // strip tiles at the centres of equal time bins
@@ -185,8 +185,8 @@ RenderSummary render_flight(const std::vector<harness::FlightSample>& samples,
     const cv::Mat rgb_mat(o.height, o.width, CV_8UC3, const_cast<std::uint8_t*>(rgb.data()));
     cv::cvtColor(rgb_mat, bgr, cv::COLOR_RGB2BGR);
     std::snprintf(name, sizeof name, "t = %.2f s   step %d", t - t0, sc.step);
-    cv::putText(bgr, name, cv::Point(12, 28), cv::FONT_HERSHEY_SIMPLEX, 0.7,
-                cv::Scalar(40, 40, 40), 2, cv::LINE_AA);
+    cv::putText(bgr, name, cv::Point(12, 28), cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(40, 40, 40),
+                2, cv::LINE_AA);
     if (o.write_frames) {
       std::snprintf(name, sizeof name, "frame_%05d.png", k);
       const fs::path p = dir / "frames" / name;

@@ -25,17 +25,17 @@ struct RenderOptions {
   double cam_azimuth_rad = std::numeric_limits<double>::quiet_NaN();  // view direction yaw
   double cam_elevation_rad = 0.18;                                    // above the horizon
   double cam_distance_m = 0;                                          // eye to target
-  double cam_follow_tau_s = 0.4;   // low-pass of the look-at point (s)
+  double cam_follow_tau_s = 0.4;  // low-pass of the look-at point (s)
 };
 
 struct RenderSummary {
   int frames = 0;
-  std::string frames_dir;   // empty when frames were not written
-  std::string video_path;   // empty when no video was written
+  std::string frames_dir;     // empty when frames were not written
+  std::string video_path;     // empty when no video was written
   int video_frames_read = 0;  // frames decoded back from the MP4
   std::string strip_path;
-  std::string renderer;     // GL version / renderer string
-  double flight_s = 0;      // flight time covered
+  std::string renderer;  // GL version / renderer string
+  double flight_s = 0;   // flight time covered
   double wall_s = 0;
 };
 

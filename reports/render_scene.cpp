@@ -117,8 +117,8 @@ Eigen::Matrix4d projection_matrix(const Camera& cam, double aspect) {
 
 Eigen::Vector3d project_to_pixel(const Camera& cam, int width, int height,
                                  const Eigen::Vector3d& p_w) {
-  const Eigen::Vector4d clip = projection_matrix(cam, double(width) / height) *
-                               view_matrix(cam) * Eigen::Vector4d(p_w.x(), p_w.y(), p_w.z(), 1);
+  const Eigen::Vector4d clip = projection_matrix(cam, double(width) / height) * view_matrix(cam) *
+                               Eigen::Vector4d(p_w.x(), p_w.y(), p_w.z(), 1);
   const Eigen::Vector3d ndc = clip.head<3>() / clip.w();
   return {(ndc.x() + 1) / 2 * width, (1 - ndc.y()) / 2 * height, ndc.z()};
 }
@@ -219,8 +219,8 @@ struct SceneRenderer::Impl {
       // front rotors light blue, rear grey; brighter with more thrust
       const double frac = std::clamp(sc.motor_thrust_n[k] / (look.hover_thrust_n / 2), 0.0, 1.0);
       const Rgb base = dir.x() > 0 ? Rgb{0.45, 0.75, 0.95} : Rgb{0.75, 0.75, 0.78};
-      draw_disc(R, p, dir * arm + Eigen::Vector3d(0, 0, 0.01 * s), look.rotor_radius_m * s,
-                base, 0.45 + 0.4 * frac);
+      draw_disc(R, p, dir * arm + Eigen::Vector3d(0, 0, 0.01 * s), look.rotor_radius_m * s, base,
+                0.45 + 0.4 * frac);
     }
 
     // thrust axis: body z, length ∝ collective thrust (0.15 m·scale at hover, capped)

@@ -29,11 +29,11 @@ Eigen::Vector3d project_to_pixel(const Camera& cam, int width, int height,
 
 // how the drone is drawn (gear_fpv proportions)
 struct DroneLook {
-  double scale = 3.0;             // drawn enlarged so it reads at video size (−)
-  double arm_m = 0.0745;          // centre to motor (half the 0.149 m diagonal)
-  double rotor_radius_m = 0.032;  // propeller disc radius
+  double scale = 3.0;                       // drawn enlarged so it reads at video size (−)
+  double arm_m = 0.0745;                    // centre to motor (half the 0.149 m diagonal)
+  double rotor_radius_m = 0.032;            // propeller disc radius
   double body_m[3] = {0.07, 0.045, 0.025};  // body box extents x, y, z
-  double hover_thrust_n = 4.51;   // collective thrust drawn as a 0.15 m·scale axis
+  double hover_thrust_n = 4.51;             // collective thrust drawn as a 0.15 m·scale axis
 };
 
 struct TrailPoint {
@@ -47,10 +47,10 @@ struct FrameScene {
   Eigen::Vector3d p_w = Eigen::Vector3d(0, 0, 2);
   Eigen::Quaterniond q_wb = Eigen::Quaterniond::Identity();
   Eigen::Vector4d motor_thrust_n = Eigen::Vector4d::Constant(1.13);
-  int step = 0;                            // active sequence step (body accent colour)
-  const std::vector<TrailPoint>* trail = nullptr;  // points with t_s ≤ t_s are drawn
-  double trail_s = 3.0;                    // trail fades to nothing over this (s)
-  const std::vector<TrailPoint>* markers = nullptr;  // command issues with t_s ≤ t_s
+  int step = 0;                                      // active sequence step (body accent colour)
+  const std::vector<TrailPoint>* trail = nullptr;    // drawn up to the frame time
+  double trail_s = 3.0;                              // trail fades to nothing over this (s)
+  const std::vector<TrailPoint>* markers = nullptr;  // command issues, shown from their time on
 };
 
 // the colour of the drone's body (tests look for it), RGB 0..255
@@ -58,8 +58,7 @@ inline constexpr std::uint8_t kBodyRgb[3] = {240, 110, 20};
 // step palette (trail, plots): index step % kStepColours
 inline constexpr int kStepColours = 6;
 inline constexpr std::uint8_t kStepRgb[kStepColours][3] = {
-    {31, 119, 180}, {44, 160, 44}, {148, 103, 189}, {214, 39, 40}, {23, 190, 207},
-    {188, 189, 34}};
+    {31, 119, 180}, {44, 160, 44}, {148, 103, 189}, {214, 39, 40}, {23, 190, 207}, {188, 189, 34}};
 
 class SceneRenderer {
  public:

@@ -115,8 +115,8 @@ TEST(Sequencer, ManualFromTimestampsIsDeterministicAndIgnoresEarlyPresses) {
   const auto b = run(seq, complete, presses, 1000);
   EXPECT_EQ(a, b);
   ASSERT_EQ(a.size(), 4u);
-  EXPECT_EQ(a[1], 51);  // first policy step at or after 0.505 s
-  EXPECT_EQ(a[2], 71);  // flip completes 0.2 s later
+  EXPECT_EQ(a[1], 51);   // first policy step at or after 0.505 s
+  EXPECT_EQ(a[2], 71);   // flip completes 0.2 s later
   EXPECT_EQ(a[3], 150);  // the press at 1.5 s, not the roll's completion
 }
 
@@ -125,7 +125,8 @@ TEST(Sequencer, TimesOutWhenTheNextTriggerNeverComes) {
   seq.hold_last_s = 1.0;
   seq.steps = {step(Task::flip, start(), 0.8), step(Task::hover, after_previous())};
   Sequencer::Phase phase;
-  const auto sw = run(seq, [](int, double) { return false; }, {}, 1000, &phase);
+  const auto sw = run(
+      seq, [](int, double) { return false; }, {}, 1000, &phase);
   EXPECT_EQ(sw.size(), 1u);
   EXPECT_EQ(phase, Sequencer::Phase::timed_out);
 }
