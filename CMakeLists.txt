@@ -18,7 +18,8 @@ option(GEAR_WITH_MPI "build the MPI scale-out (Open MPI)" ON)
 if(GEAR_NATIVE)
   add_compile_options(-march=native)
 endif()
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# GCC 12 reports false maybe-uninitialized inside Eigen's AVX-512 kernels
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-maybe-uninitialized)
 
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -31,18 +32,12 @@ if(GEAR_WITH_MPI)
   find_package(MPI COMPONENTS CXX)
 endif()
 
-# git revision, recorded in every result file
-execute_process(COMMAND git rev-parse --short=12 HEAD
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE GEAR_GIT_REV
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-execute_process(COMMAND git status --porcelain --untracked-files=no
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE GEAR_GIT_DIRTY
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT GEAR_GIT_REV)
-  set(GEAR_GIT_REV "unknown")
-elseif(GEAR_GIT_DIRTY)
-  set(GEAR_GIT_REV "${GEAR_GIT_REV}-dirty")
-endif()
+# git revision, recorded in every result file: regenerated at every build
+set(GEAR_GIT_REV_CPP ${PROJECT_BINARY_DIR}/git_rev.cpp)
+add_custom_target(gear_git_rev
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${GEAR_GIT_REV_CPP}
+          -P ${PROJECT_SOURCE_DIR}/cmake/git_rev.cmake
+  BYPRODUCTS ${GEAR_GIT_REV_CPP} COMMENT "git revision")
 
 # gear_add_library(<folder> DEPS ...): every .cpp in the folder becomes gear::<folder>
 function(gear_add_library name)

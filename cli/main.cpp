@@ -5,10 +5,6 @@
 
 #include "cli/commands.h"
 
-namespace gear::cli {
-const char* git_rev() { return GEAR_GIT_REV; }
-}  // namespace gear::cli
-
 int main(int argc, char** argv) {
   CLI::App app{"gear: multi-task drone aerobatics by exploiting geometric symmetries"};
   app.require_subcommand(1);
