@@ -44,7 +44,7 @@ class ReportWriter : public ::testing::Test {
 
 TEST_F(ReportWriter, WritesEverything) {
   const fs::path out = root / "nested" / "eval";
-  const auto files = write_eval_report(testing::synthetic_report(), out.string(), {paper, true});
+  const auto files = write_eval_report(testing::synthetic_report(), out.string(), {paper, true, {}});
   for (const char* f : {"results.json", "results.csv", "summary.md"}) {
     EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
     EXPECT_NE(std::find(files.begin(), files.end(), f), files.end()) << f;
@@ -60,7 +60,7 @@ TEST_F(ReportWriter, WritesEverything) {
 
 TEST_F(ReportWriter, FailureLeavesEarlierResultsUntouched) {
   const fs::path out = root / "eval";
-  write_eval_report(testing::synthetic_report(false), out.string(), {paper, false});
+  write_eval_report(testing::synthetic_report(false), out.string(), {paper, false, {}});
   const std::string before = slurp(out / "results.json");
   // a malformed paper table fails after the staging directory was created
   const fs::path bad = root / "bad_table.json";
@@ -71,7 +71,7 @@ TEST_F(ReportWriter, FailureLeavesEarlierResultsUntouched) {
   EXPECT_FALSE(fs::exists(out / "plots"));
   EXPECT_EQ(entries(root), 2u);  // eval/ and bad_table.json: no staging leftovers
   // a fresh run replaces the earlier results as a whole
-  write_eval_report(testing::synthetic_report(true), out.string(), {paper, true});
+  write_eval_report(testing::synthetic_report(true), out.string(), {paper, true, {}});
   EXPECT_NE(slurp(out / "results.json"), before);
   EXPECT_TRUE(fs::exists(out / "plots"));
   EXPECT_EQ(entries(root), 2u);
@@ -91,7 +91,7 @@ TEST_F(ReportWriter, RefusesForeignDirectories) {
   fs::create_directories(mine);
   std::ofstream(mine / "notes.txt") << "keep me";
   EXPECT_THROW(check_out_dir(mine.string()), std::runtime_error);
-  EXPECT_THROW(write_eval_report(testing::synthetic_report(), mine.string(), {paper, false}),
+  EXPECT_THROW(write_eval_report(testing::synthetic_report(), mine.string(), {paper, false, {}}),
                std::runtime_error);
   EXPECT_EQ(slurp(mine / "notes.txt"), "keep me");
   EXPECT_THROW(check_out_dir((mine / "notes.txt").string()), std::runtime_error);
