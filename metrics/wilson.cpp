@@ -20,8 +20,11 @@ Interval wilson_interval(long long successes, long long trials, double z) {
   const double denom = 1.0 + z2 / n;
   const double centre = (p + z2 / (2 * n)) / denom;
   const double half = z / denom * std::sqrt(p * (1 - p) / n + z2 / (4 * n * n));
-  // clamp rounding at the ends (k = 0 gives lo = 1e-17-ish otherwise)
-  return {std::clamp(centre - half, 0.0, 1.0), std::clamp(centre + half, 0.0, 1.0)};
+  // at k = 0 the lower bound is exactly 0 and at k = n the upper exactly 1; rounding
+  // would otherwise leave ~1e-17 there (and a 0-of-n baseline could never be matched)
+  const double lo = successes == 0 ? 0.0 : std::clamp(centre - half, 0.0, 1.0);
+  const double hi = successes == trials ? 1.0 : std::clamp(centre + half, 0.0, 1.0);
+  return {lo, hi};
 }
 
 }  // namespace gear::metrics

@@ -34,6 +34,11 @@ TEST(Wilson, SymmetricAndBounded) {
   EXPECT_DOUBLE_EQ(none.lo, 0.0);
   EXPECT_GT(none.hi, 0.0);
   EXPECT_LT(none.hi, 1e-3);
+  // exact ends for every n: a 0-of-n baseline's floor must be matchable by 0 of n
+  for (long long n : {1, 7, 25, 64, 100, 999}) {
+    EXPECT_EQ(wilson_interval(0, n).lo, 0.0) << n;
+    EXPECT_EQ(wilson_interval(n, n).hi, 1.0) << n;
+  }
 }
 
 TEST(Wilson, NarrowsWithTrials) {
