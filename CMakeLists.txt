@@ -13,7 +13,6 @@ endif()
 
 option(GEAR_BUILD_TESTS "build the GoogleTest suite" ON)
 option(GEAR_NATIVE "compile for this machine's instruction set (AVX2/FMA for Eigen GEMM)" ON)
-option(GEAR_WITH_MPI "build the MPI scale-out (Open MPI)" ON)
 
 if(GEAR_NATIVE)
   add_compile_options(-march=native)
@@ -28,9 +27,6 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
-if(GEAR_WITH_MPI)
-  find_package(MPI COMPONENTS CXX)
-endif()
 
 # git revision, recorded in every result file: regenerated at every build
 set(GEAR_GIT_REV_CPP ${PROJECT_BINARY_DIR}/git_rev.cpp)
