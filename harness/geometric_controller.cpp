@@ -114,7 +114,7 @@ Eigen::Vector4d GeometricController::act_one(const float* o) const {
     }
     const double yaw_err = std::atan2(heading.y(), heading.x());
     rate.z() += clamp_abs(k_.k_yaw_1_s * yaw_err, k_.yaw_rate_max_rad_s);
-    const double thrust = std::clamp(f_b.z(), 0.0, f_max);
+    const double thrust = std::clamp(f_b.z(), k_.track_thrust_min_frac * f_max, f_max);
     return std::pair<double, Eigen::Vector3d>(thrust, rate);
   };
 
@@ -122,8 +122,10 @@ Eigen::Vector4d GeometricController::act_one(const float* o) const {
   auto hover_force = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
     const double pz = p.dot(up), vz = v.dot(up);
     Eigen::Vector3d a_h = k_.kp_xy_1_s2 * (p - pz * up) + k_.kd_xy_1_s * (v - vz * up);
-    if (a_h.norm() > k_.a_xy_max_m_s2) a_h *= k_.a_xy_max_m_s2 / a_h.norm();
     const double a_z = std::clamp(k_.kp_z_1_s2 * pz + k_.kd_z_1_s * vz, -0.8 * g, 2.0 * g);
+    const double a_h_max =
+        std::min(k_.a_xy_max_m_s2, std::tan(k_.hover_tilt_max_rad) * (a_z + g));
+    if (a_h.norm() > a_h_max) a_h *= a_h_max / a_h.norm();
     return Eigen::Vector3d(m * (a_h + (a_z + g) * up));
   };
 
@@ -156,6 +158,10 @@ Eigen::Vector4d GeometricController::act_one(const float* o) const {
     }
     case Task::flip: {
       const double w = d.scalar;
+      if (w == 0.0) {  // loop complete (the tracker shows 0): recover as hover
+        std::tie(thrust, rate) = track_force(hover_force(d.p, d.v), head, Eigen::Vector3d::Zero());
+        break;
+      }
       // thrust only while the thrust axis points up, at m g π: a turn at constant rate
       // then keeps the altitude periodic (the up half reverses the vertical velocity
       // that the ballistic down half builds, for any rate), plus an altitude correction

@@ -37,6 +37,13 @@ struct GeometricGains {
   double kp_z_1_s2 = 25.0;       // vertical position gain (high: thrust acts directly)
   double kd_z_1_s = 10.0;        // vertical velocity gain
   double a_xy_max_m_s2 = 15.0;   // horizontal acceleration bound (hover)
+  double track_thrust_min_frac = 0.1;  // hover/rotate: collective ≥ this · f_max, so that
+                                      // the mixer keeps differential authority to stop a
+                                      // spin (at zero collective no motor can slow down)
+  double hover_tilt_max_rad = 0.9;  // hover: |a_xy| ≤ tan(this)·(a_z + g), so that a drone
+                                    // above its target (a_z clamped near −g) still keeps
+                                    // thrust instead of tilting towards horizontal at zero
+                                    // thrust and falling (seen after a flip's loop)
   double kp_rot_1_s2 = 16.0;     // rotate radial position gain (stiff: thrust-scale errors
   double kd_rot_1_s = 8.0;       //   of a randomised drone load the radial loop by v²/r)
   double k_tilt_1_s = 15.0;      // tilt error → roll/pitch rate

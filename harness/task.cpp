@@ -103,10 +103,16 @@ void TaskTracker::begin(const Command& cmd, const TaskGeometry& geometry,
   roll_wrapped_ = roll_angle(R, geo_.psi_w);
   roll_ = roll_wrapped_;
   sum_radius_err_ = sum_speed_err_ = sum_rate_err_ = 0;
+  loop_steps_ = 0;
+}
+
+bool TaskTracker::looping() const {
+  return cmd_.task == Task::flip && pitch_change_rad() < kTwoPi * params_.flip_loops;
 }
 
 void TaskTracker::update(const physics::QuadState& s) {
   ++steps_;
+  const bool was_looping = looping();  // this step was flown under the loop reference
   const Eigen::Matrix3d R = s.R_wb();
   // unwrap the in-plane angles: one policy step turns far less than π (|ω| ≤ 60 rad/s)
   const double p = pitch_angle(R, geo_.psi_w);
@@ -121,8 +127,9 @@ void TaskTracker::update(const physics::QuadState& s) {
     sum_radius_err_ += std::abs(d.norm() - params_.rotate_radius_m);
     const double psi = heading_to_centre(s.p_w, geo_.anchor_w, geo_.psi_w);
     sum_speed_err_ += std::abs(s.v_w.dot(tangent_at(psi)) - cmd_.scalar);
-  } else if (cmd_.task == Task::flip) {
+  } else if (was_looping) {
     sum_rate_err_ += std::abs(-s.omega_b.y() - cmd_.scalar);
+    ++loop_steps_;
   }
 }
 
@@ -137,7 +144,7 @@ double TaskTracker::mean_speed_error_m_s() const {
   return steps_ > 0 ? sum_speed_err_ / steps_ : 0.0;
 }
 double TaskTracker::mean_rate_error_rad_s() const {
-  return steps_ > 0 ? sum_rate_err_ / steps_ : 0.0;
+  return loop_steps_ > 0 ? sum_rate_err_ / loop_steps_ : 0.0;
 }
 
 Reference TaskTracker::reference(const physics::QuadState& s) const {
@@ -157,6 +164,10 @@ Reference TaskTracker::reference(const physics::QuadState& s) const {
       break;
     }
     case Task::flip: {
+      if (!looping()) {  // loop complete: hover at the start point
+        ref.p_des_w = geo_.anchor_w;
+        break;
+      }
       const double rf = params_.flip_radius_m;
       const Eigen::Vector3d d = s.p_w - loop_centre_w_;
       double a = d.dot(e_h_), b = d.z();
@@ -211,8 +222,13 @@ RewardTerms TaskTracker::reward(const physics::QuadState& s, const RelativeState
       break;
     }
     case Task::flip:
-      cmd_err = -s.omega_b.y() - cmd_.scalar;
-      t.task = 2.0;
+      if (looping()) {
+        cmd_err = -s.omega_b.y() - cmd_.scalar;
+        t.task = 2.0;
+      } else {  // recovery hover: command met, attitude kernel as for hover
+        const double ang = yaw_attitude_error(s.q_wb, geo_.psi_w);
+        t.task = kernel_h(ang, 1) + kernel_h(ang, 10);
+      }
       break;
     case Task::roll: {
       cmd_err = roll_ / kTwoPi - cmd_.scalar;
@@ -227,7 +243,9 @@ RewardTerms TaskTracker::reward(const physics::QuadState& s, const RelativeState
 }
 
 double TaskTracker::obs_scalar() const {
-  return cmd_.task == Task::roll ? remaining_turns() : cmd_.scalar;
+  if (cmd_.task == Task::roll) return remaining_turns();
+  if (cmd_.task == Task::flip && !looping()) return 0.0;
+  return cmd_.scalar;
 }
 
 bool TaskTracker::complete(const physics::QuadState& s) const {

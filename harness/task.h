@@ -14,13 +14,20 @@
 // - Flip: the loop is the circle of radius r_f in the vertical plane through the start
 //   point with yaw ψ_des, centre r_f above the start point; p_des is the loop point nearest
 //   to the drone, v_des_w = ω r_f along the loop tangent (nose-up direction), ω_des_b =
-//   [0, −ω, 0] for the whole horizon (a loop follows a loop). Cumulative pitch is the
-//   unwrapped angle of the thrust axis in the loop plane, counted from begin().
+//   [0, −ω, 0] until the cumulative pitch reaches flip_loops · 2π (the completion
+//   predicate); then the flip turns into a hover at its start point (like the roll's return
+//   to upright hover): p_des = start point, v_des = 0, ω_des = 0, the cmd scalar shown to
+//   the policy drops to 0 and the task factor becomes the hover's attitude kernel. A loop
+//   that followed a loop for the whole horizon asked for two loops at 5 rad/s in 2.5 s
+//   while success asks for half of one, and the policy had no observation telling it how
+//   far it had turned. Cumulative pitch is the unwrapped angle of the thrust axis in the
+//   loop plane, counted from begin().
 // - Roll: φ is the unwrapped angle of the thrust axis in the plane normal to the roll
 //   axis R_z(ψ_des) e_x (absolute: φ = 0 upright), n = N − φ/2π. The paper's roll shaping
 //   uses R_bw[0,0] for ψ_des = 0; we use its yaw-invariant form R_rel[0,0] = x_b · e_ψ.
-// - Ang.Err (flip) and Vel.Err / radius error (rotate) are means over every step of the
-//   episode (states after each policy step).
+// - Ang.Err (flip) is the mean over the loop's steps (all steps if the loop never
+//   completes); Vel.Err / radius error (rotate) are means over every step of the episode
+//   (states after each policy step).
 #pragma once
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -132,6 +139,7 @@ class TaskTracker {
   const TaskParams& params() const { return params_; }
   int steps() const { return steps_; }
   double pitch_change_rad() const { return pitch_ - pitch0_; }  // flip, nose-up positive
+  bool looping() const;  // flip: the loop is not yet complete (false for other tasks)
   double roll_rad() const { return roll_; }                      // roll φ
   double remaining_turns() const;                                // roll n
   double mean_radius_error_m() const;                            // rotate
@@ -153,6 +161,7 @@ class TaskTracker {
   double pitch0_ = 0, pitch_ = 0, pitch_wrapped_ = 0;
   double roll_ = 0, roll_wrapped_ = 0;
   double sum_radius_err_ = 0, sum_speed_err_ = 0, sum_rate_err_ = 0;
+  int loop_steps_ = 0;  // flip: steps taken under the loop reference
 };
 
 }  // namespace gear::harness

@@ -42,6 +42,8 @@ void validate(const TrainConfig& c) {
   if (!(p.loss.clip > 0)) bad("ppo.clip", "must be > 0, got " + num(p.loss.clip));
   if (!(p.max_grad_norm >= 0)) bad("ppo.max_grad_norm", "must be >= 0 (0: no clipping)");
   if (!(p.reward_scale > 0)) bad("ppo.reward_scale", "must be > 0, got " + num(p.reward_scale));
+  if (!(p.termination_penalty >= 0) || !std::isfinite(p.termination_penalty))
+    bad("ppo.termination_penalty", "must be finite and >= 0, got " + num(p.termination_penalty));
   if (!(c.lr.initial > 0)) bad("lr.initial", "must be > 0, got " + num(c.lr.initial));
   if (c.lr.schedule == LrSchedule::adaptive_kl && !(c.lr.min <= c.lr.initial && c.lr.initial <= c.lr.max)) {
     bad("lr", "adaptive_kl needs min <= initial <= max, got " + num(c.lr.min) + ", " + num(c.lr.initial) +
@@ -57,6 +59,12 @@ void validate(const TrainConfig& c) {
   if (!(k.ramp_fraction >= 0 && k.ramp_fraction <= 1)) {
     bad("curriculum.ramp_fraction", "must lie in [0, 1], got " + num(k.ramp_fraction));
   }
+  if (!(c.guide.coef >= 0) || !std::isfinite(c.guide.coef)) {
+    bad("guide.coef", "must be finite and >= 0, got " + num(c.guide.coef));
+  }
+  if (!(c.guide.until > 0 && c.guide.until <= 1)) {
+    bad("guide.until", "must lie in (0, 1], got " + num(c.guide.until));
+  }
   double w = 0;
   for (double x : c.tasks.weight) {
     if (!(x >= 0) || !std::isfinite(x)) bad("tasks.weights", "must be finite and >= 0, got " + num(x));
@@ -66,6 +74,16 @@ void validate(const TrainConfig& c) {
   if (c.agent.hidden < 1 || c.agent.layers < 1 || c.agent.film_hidden < 1) {
     bad("agent", "hidden, layers and film_hidden must be >= 1");
   }
+}
+
+double termination_penalty(const PpoConfig& p, double progress) {
+  if (p.termination_penalty_ramp <= 0) return p.termination_penalty;
+  return p.termination_penalty * std::clamp(progress / p.termination_penalty_ramp, 0.0, 1.0);
+}
+
+double guide_coef(const GuideConfig& g, double progress) {
+  if (g.coef <= 0 || progress >= g.until) return 0.0;
+  return g.coef * (1.0 - progress / g.until);
 }
 
 double curriculum_level(const CurriculumConfig& c, double progress) {

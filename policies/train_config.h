@@ -33,6 +33,17 @@ struct PpoConfig {
   double max_grad_norm = 1.0;  // global gradient-norm clip over actor and critic
   bool normalize_value = true;  // per-task running mean/std of value targets (one per head)
   double reward_scale = 1.0;  // rewards × this before GAE (logs show unscaled returns)
+  // subtracted from the reward of a step that ends its episode by termination (crash_low,
+  // nan, spin_out; not the horizon). Not in the paper (0 there): with the product-of-kernels
+  // reward a falling drone still earns ~1 per step, so a crash costs almost nothing and
+  // "spin at the commanded rate with zero thrust and fall" is a local optimum of Flip and
+  // Roll. Logs show returns without it.
+  double termination_penalty = 0.0;
+  // the penalty rises linearly from 0 over this fraction of the run (0: full from step 0),
+  // so that the rotation is learned before survival is asked for: with the full penalty
+  // from the start a fresh policy learns to hover in place, which earns nothing on Flip but
+  // never crashes, and stays there
+  double termination_penalty_ramp = 0.0;
 };
 
 // level(progress) = start + (end − start) · min(1, progress / ramp_fraction), with
@@ -41,6 +52,20 @@ struct CurriculumConfig {
   double start = 0.2;        // level at step 0 (paper: ranges "expand progressively")
   double end = 1.0;          // level reached after ramp_fraction of the run
   double ramp_fraction = 0.5;
+};
+
+// Teacher guidance (ours, not the paper's; off by default): while progress < until, the
+// actor's mean is also pulled towards the `geometric` controller's action on the same
+// (noisy) actor observation, L_g = coef(progress) · ½ · mean ‖μ(o) − a_geometric(o)‖²,
+// coef falling linearly from `coef` to 0 at `until`. The states come from the student's
+// own rollouts (DAgger-style), the PPO objective is unchanged, and after `until` the
+// policy is trained by PPO alone. Why: from scratch, Flip and Roll end in a local optimum
+// — spin at the commanded rate with zero thrust and fall — that neither an entropy bonus
+// nor a crash penalty got out of within our budget (docs/training.md); the controller
+// shows the phase-locked thrust that keeps altitude while turning.
+struct GuideConfig {
+  double coef = 0.0;   // 0: off
+  double until = 0.3;  // fraction of the run after which the guidance is 0
 };
 
 struct TrainConfig {
@@ -52,6 +77,7 @@ struct TrainConfig {
   PpoConfig ppo;
   LrConfig lr;
   CurriculumConfig curriculum;
+  GuideConfig guide;
   harness::TrainTasks tasks;           // weights, commands, starts, noise, randomisation
   std::string preset = "gear_fpv";     // tasks.nominal = physics::preset(preset)
   AgentConfig agent;                   // network sizes (policies/agent.h)
@@ -64,6 +90,10 @@ struct TrainConfig {
 // throws TrainConfigError naming the field and value
 void validate(const TrainConfig& c);
 
+// termination penalty at a given progress ∈ [0, 1] (ramped, see PpoConfig)
+double termination_penalty(const PpoConfig& p, double progress);
+// guidance weight at a given progress ∈ [0, 1] (GuideConfig)
+double guide_coef(const GuideConfig& g, double progress);
 // curriculum level at a given progress ∈ [0, 1]
 double curriculum_level(const CurriculumConfig& c, double progress);
 

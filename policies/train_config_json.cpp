@@ -163,6 +163,8 @@ void read(Obj& root, TrainConfig& c) {
     o.number("max_grad_norm", p.max_grad_norm, 0.0, kBig);
     o.boolean("normalize_value", p.normalize_value);
     o.number("reward_scale", p.reward_scale, 1e-12, kBig);
+    o.number("termination_penalty", p.termination_penalty, 0.0, kBig);
+    o.number("termination_penalty_ramp", p.termination_penalty_ramp, 0.0, 1.0);
   });
   root.object("lr", [&](Obj& o) {
     std::string s;
@@ -181,6 +183,10 @@ void read(Obj& root, TrainConfig& c) {
     o.number("start", c.curriculum.start, 0.0, 1.0);
     o.number("end", c.curriculum.end, 0.0, 1.0);
     o.number("ramp_fraction", c.curriculum.ramp_fraction, 0.0, 1.0);
+  });
+  root.object("guide", [&](Obj& o) {
+    o.number("coef", c.guide.coef, 0.0, kBig);
+    o.number("until", c.guide.until, 1e-9, 1.0);
   });
   root.object("tasks", [&](Obj& o) {
     harness::TrainTasks& t = c.tasks;
@@ -308,13 +314,16 @@ std::string train_config_to_json_text(const TrainConfig& c) {
               {"bound", p.loss.bound},
               {"max_grad_norm", p.max_grad_norm},
               {"normalize_value", p.normalize_value},
-              {"reward_scale", p.reward_scale}};
+              {"reward_scale", p.reward_scale},
+              {"termination_penalty", p.termination_penalty},
+              {"termination_penalty_ramp", p.termination_penalty_ramp}};
   j["lr"] = {{"schedule", schedule_name(c.lr.schedule)}, {"initial", c.lr.initial},
              {"min", c.lr.min},  {"max", c.lr.max}, {"kl_target", c.lr.kl_target},
              {"factor", c.lr.factor}};
   j["curriculum"] = {{"start", c.curriculum.start},
                      {"end", c.curriculum.end},
                      {"ramp_fraction", c.curriculum.ramp_fraction}};
+  j["guide"] = {{"coef", c.guide.coef}, {"until", c.guide.until}};
   const harness::TrainTasks& t = c.tasks;
   json cmd = json::object();
   for (harness::Task k : harness::kAllTasks) {

@@ -42,7 +42,8 @@ struct Trainer::ThreadBuffers {
   std::vector<int> boot_env;
   // update: gathered part of a minibatch and its gradients
   std::unique_ptr<Agent::Workspace> ws;
-  Eigen::MatrixXf a_obs, c_obs, action, old_mean, mean_out, d_mean;
+  Eigen::MatrixXf a_obs, c_obs, action, old_mean, mean_out, d_mean, teacher;
+  double guide_loss = 0;
   Eigen::VectorXi task;
   Eigen::VectorXf old_logp, adv, ret, old_value, value_out, d_value, d_log_std;
   PpoLossTerms terms;
@@ -71,6 +72,11 @@ Trainer::Trainer(const TrainConfig& config, std::unique_ptr<Agent> agent)
   noise_rng_.resize(n_);
   perm_.resize(b);
   lr_ = config_.lr.initial;
+  if (config_.guide.coef > 0) {
+    teacher_ = std::make_unique<harness::GeometricController>(config_.tasks.nominal,
+                                                               config_.tasks.task_params);
+    teacher_action_.resize(obs::kActionDim, b);
+  }
 
   const int threads = pool_.size();
   const int mb = static_cast<int>(b / config_.ppo.minibatches);
@@ -89,6 +95,7 @@ Trainer::Trainer(const TrainConfig& config, std::unique_ptr<Agent> agent)
     tb->c_obs.resize(obs::kCriticDim, part_max);
     tb->action.resize(obs::kActionDim, part_max);
     tb->old_mean.resize(obs::kActionDim, part_max);
+    if (teacher_) tb->teacher.resize(obs::kActionDim, part_max);
     tb->task.resize(part_max);
     tb->old_logp.resize(part_max);
     tb->adv.resize(part_max);
@@ -131,6 +138,9 @@ void Trainer::observe_and_act(int t, int e0, int e1, ThreadBuffers& tb) {
   const std::vector<harness::Task>& tasks = env_->tasks();
   for (int e = e0; e < e1; ++e) task_(e, t) = static_cast<int>(tasks[e]);
   agent_->act_mean(obs_actor_.middleCols(c0, n), mean_.middleCols(c0, n));
+  if (teacher_ && guide_coef(config_.guide, double(steps_) / double(config_.total_steps)) > 0) {
+    teacher_->act(obs_actor_.middleCols(c0, n), teacher_action_.middleCols(c0, n));
+  }
   agent_->value(obs_critic_.middleCols(c0, n), task_.col(t).segment(e0, n), value_net_.segment(c0, n));
 
   // Gaussian sample and its log-probability (same formula as ppo_loss, from the floats)
@@ -162,13 +172,15 @@ void Trainer::record_step(int t, int e0, int e1, ThreadBuffers& tb) {
   const std::vector<std::uint8_t>& term = env_->terminated();
   const std::vector<std::uint8_t>& trunc = env_->truncated();
   const float scale = static_cast<float>(config_.ppo.reward_scale);
+  const float penalty = static_cast<float>(termination_penalty(
+      config_.ppo, double(steps_) / double(config_.total_steps)));
   int nb = 0;
   for (int e = e0; e < e1; ++e) {
     if (!std::isfinite(r(e))) {
       throw std::runtime_error("Trainer: non-finite reward from env " + std::to_string(e) +
                                " at iteration " + std::to_string(iteration_));
     }
-    reward_(e, t) = r(e) * scale;
+    reward_(e, t) = (term[e] ? r(e) - penalty : r(e)) * scale;
     terminated_(e, t) = term[e];
     truncated_(e, t) = trunc[e];
     final_value_(e, t) = 0.0f;
@@ -260,6 +272,7 @@ void Trainer::update() {
   std::vector<Agent::Workspace*> ws;
   for (auto& tb : tb_) ws.push_back(tb->ws.get());
   const double progress = double(steps_) / double(config_.total_steps);
+  const double guide = teacher_ ? guide_coef(config_.guide, progress) : 0.0;
 
   for (int epoch = 0; epoch < config_.ppo.epochs; ++epoch) {
     // Fisher–Yates with a stream of (seed, iteration, epoch)
@@ -281,6 +294,7 @@ void Trainer::update() {
           tb.c_obs.col(j) = obs_critic_.col(s);
           tb.action.col(j) = action_.col(s);
           tb.old_mean.col(j) = mean_.col(s);
+          if (guide > 0) tb.teacher.col(j) = teacher_action_.col(s);
           tb.task(j) = task[s];
           tb.old_logp(j) = logp_(s);
           tb.adv(j) = adv[s];
@@ -295,10 +309,18 @@ void Trainer::update() {
                                   tb.old_value.head(n)};
         tb.terms = ppo_loss<float>(samples, tb.mean_out, log_std, tb.value_out, config_.ppo.loss, mb,
                                    &tb.d_mean, &tb.d_log_std, &tb.d_value);
+        tb.guide_loss = 0;
+        if (guide > 0) {  // L_g = guide · ½ · Σ‖μ − a_T‖² / mb, added to the PPO gradient
+          const Eigen::MatrixXf diff = tb.mean_out.leftCols(n) - tb.teacher.leftCols(n);
+          tb.d_mean.leftCols(n) += static_cast<float>(guide / mb) * diff;
+          tb.guide_loss = 0.5 * guide / mb * double(diff.squaredNorm());
+        }
         agent_->backward_train(*tb.ws, tb.d_mean, tb.d_value, tb.d_log_std);
       });
       PpoLossTerms sum;
+      double guide_loss = 0;
       for (const auto& tb : tb_) {
+        guide_loss += tb->guide_loss;
         sum.policy += tb->terms.policy;
         sum.value += tb->terms.value;
         sum.entropy += tb->terms.entropy;
@@ -312,7 +334,7 @@ void Trainer::update() {
                                  std::to_string(sum.policy) + ", value " + std::to_string(sum.value) + ")");
       }
       const double grad_norm = agent_->apply_gradients(ws, lr_, config_.ppo.max_grad_norm);
-      accum_->add_minibatch(sum, grad_norm);
+      accum_->add_minibatch(sum, grad_norm, guide_loss);
       lr_ = next_learning_rate(config_.lr, lr_, sum.kl, progress);
     }
   }
@@ -376,6 +398,7 @@ void Trainer::finish_iteration(double rollout_s, double update_s) {
   row.clip_frac = a.clip_frac / mbs;
   row.grad_norm = a.grad_norm / mbs;
   row.action_std = a.action_std / double(a.iterations);
+  row.guide_loss = a.guide / mbs;
   for (int k = 0; k < harness::kTaskCount; ++k) {
     const double n = double(a.episodes[k]);
     const double nan = std::numeric_limits<double>::quiet_NaN();

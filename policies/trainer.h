@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "harness/command.h"
+#include "harness/geometric_controller.h"
 #include "harness/vec_env.h"
 #include "policies/agent.h"
 #include "policies/ppo_math.h"
@@ -44,6 +45,7 @@ struct TrainLogRow {
   double policy_loss = 0, value_loss = 0, entropy = 0, kl = 0, clip_frac = 0;  // means
   double grad_norm = 0;        // mean pre-clip gradient norm
   double action_std = 0;       // mean σ of the Gaussian
+  double guide_loss = 0;       // mean teacher-guidance loss (0 when off, TrainConfig::guide)
   // per task, over episodes that ended in this row (NaN where none did)
   std::array<double, harness::kTaskCount> ret{}, success{}, length{}, error{};
   std::array<std::int64_t, harness::kTaskCount> episodes{};
@@ -113,6 +115,8 @@ class Trainer {
   // rollout buffer; sample index t·N + e (columns of the obs matrices)
   int n_ = 0, t_len_ = 0;
   Eigen::MatrixXf obs_actor_, obs_critic_, action_, mean_;  // features × (T·N)
+  std::unique_ptr<harness::GeometricController> teacher_;  // guidance (config_.guide)
+  Eigen::MatrixXf teacher_action_;                          // 4 × (T·N) when guided
   Eigen::VectorXf logp_, value_net_;                       // T·N
   Eigen::MatrixXf reward_, value_, final_value_, adv_, ret_;  // N × T
   MatrixXu8 terminated_, truncated_;

@@ -20,6 +20,7 @@ struct Trainer::Accum {
   std::int64_t iterations = 0, steps = 0, minibatches = 0;
   double rollout_s = 0, update_s = 0, cpu_s = 0;
   double policy = 0, value = 0, entropy = 0, kl = 0, clip_frac = 0, grad_norm = 0, action_std = 0;
+  double guide = 0;
   std::array<std::int64_t, harness::kTaskCount> episodes{};
   std::array<double, harness::kTaskCount> ret{}, success{}, length{}, error{};
 
@@ -33,8 +34,9 @@ struct Trainer::Accum {
       error[k] += e.error;
     }
   }
-  void add_minibatch(const PpoLossTerms& t, double grad) {
+  void add_minibatch(const PpoLossTerms& t, double grad, double guide_loss) {
     minibatches += 1;
+    guide += guide_loss;
     policy += t.policy;
     value += t.value;
     entropy += t.entropy;

@@ -12,7 +12,7 @@ namespace gear::policies {
 namespace {
 const char* const kScalarColumns[] = {"iteration", "steps",      "wall_s",      "sps",        "rollout_s",
                                       "update_s",  "cpu_s",      "lr",         "curriculum",  "policy_loss", "value_loss",
-                                      "entropy",   "kl",         "clip_frac",   "grad_norm",  "action_std"};
+                                      "entropy",   "kl",         "clip_frac",   "grad_norm",  "action_std", "guide_loss"};
 const char* const kTaskColumns[] = {"return", "success", "length", "error", "episodes"};
 
 void put(std::string& out, double x) {
@@ -64,6 +64,7 @@ std::string format_train_log_row(const TrainLogRow& r) {
   sep(), put(out, r.clip_frac);
   sep(), put(out, r.grad_norm);
   sep(), put(out, r.action_std);
+  sep(), put(out, r.guide_loss);
   for (int k = 0; k < harness::kTaskCount; ++k) {
     sep(), put(out, r.ret[k]);
     sep(), put(out, r.success[k]);

@@ -41,6 +41,8 @@ TEST(TrainConfig, RoundTripsEveryField) {
   c.ppo.max_grad_norm = 0.5;
   c.ppo.normalize_value = false;
   c.ppo.reward_scale = 0.1;
+  c.ppo.termination_penalty = 25.0;
+  c.ppo.termination_penalty_ramp = 0.4;
   c.lr.schedule = LrSchedule::linear;
   c.lr.initial = 1e-3;
   c.lr.min = 1e-5;
@@ -67,6 +69,8 @@ TEST(TrainConfig, RoundTripsEveryField) {
   EXPECT_EQ(back.lr.schedule, LrSchedule::linear);
   EXPECT_EQ(back.tasks.nominal.name, "crazyflie");
   EXPECT_EQ(back.tasks.cmd[1].hi, 7.0);
+  EXPECT_EQ(back.ppo.termination_penalty, 25.0);
+  EXPECT_EQ(back.ppo.termination_penalty_ramp, 0.4);
 }
 
 TEST(TrainConfig, MissingKeysKeepDefaults) {
@@ -117,6 +121,23 @@ TEST(TrainConfig, CurriculumWidensWithProgress) {
   EXPECT_DOUBLE_EQ(curriculum_level(c, 0.9), 1.0);
   c.ramp_fraction = 0.0;
   EXPECT_DOUBLE_EQ(curriculum_level(c, 0.0), 1.0);
+}
+
+TEST(TrainConfig, TerminationPenaltyRamp) {
+  PpoConfig p;
+  EXPECT_DOUBLE_EQ(termination_penalty(p, 0.3), 0.0);  // paper default: none
+  p.termination_penalty = 50;
+  EXPECT_DOUBLE_EQ(termination_penalty(p, 0.0), 50.0);  // no ramp: full from the start
+  p.termination_penalty_ramp = 0.5;
+  EXPECT_DOUBLE_EQ(termination_penalty(p, 0.0), 0.0);
+  EXPECT_DOUBLE_EQ(termination_penalty(p, 0.25), 25.0);
+  EXPECT_DOUBLE_EQ(termination_penalty(p, 0.5), 50.0);
+  EXPECT_DOUBLE_EQ(termination_penalty(p, 0.8), 50.0);
+  EXPECT_NE(error_of(R"({"ppo": {"termination_penalty": -1}})").find("ppo.termination_penalty"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"ppo": {"termination_penalty_ramp": 1.5}})")
+                .find("ppo.termination_penalty_ramp: value 1.5 outside [0, 1]"),
+            std::string::npos);
 }
 
 TEST(TrainConfig, TaskRestriction) {
