@@ -132,6 +132,42 @@ TEST(TaskReward, FlipReferenceAtTheTopOfTheLoop) {
   EXPECT_LT(ref.v_des_w.x(), -1.9);
 }
 
+TEST(TaskReward, FlipTurnsIntoHoverAfterItsLoop) {
+  const TaskGeometry g{Eigen::Vector3d(0, 0, 3), 0.0};
+  QuadState s = level_at(g.anchor_w, 0.0);
+  TaskTracker t = started(Task::flip, 5.0, g, s);
+  // turn nose-up in steps of 0.3 rad with a rate error of 1 rad/s until one loop is done
+  s.omega_b = Eigen::Vector3d(0, -4, 0);
+  int loop_steps = 0;
+  for (double a = 0.3; a < 2 * kPi + 0.05; a += 0.3) {
+    s.q_wb = yaw_pitch_roll(0, a, 0);
+    EXPECT_TRUE(t.looping());
+    EXPECT_EQ(t.obs_scalar(), 5.0);
+    t.update(s);
+    ++loop_steps;
+  }
+  ASSERT_FALSE(t.looping());
+  EXPECT_TRUE(t.complete(s));
+  // after the loop: hover at the start point, command shown as 0, command met
+  s.p_w = Eigen::Vector3d(0.2, 0, 3.5);
+  s.omega_b = Eigen::Vector3d(0, -2, 0);
+  const Reference ref = t.reference(s);
+  EXPECT_TRUE(ref.p_des_w.isApprox(g.anchor_w));
+  EXPECT_TRUE(ref.v_des_w.isZero());
+  EXPECT_TRUE(ref.omega_des_b.isZero());
+  EXPECT_EQ(t.obs_scalar(), 0.0);
+  const RewardTerms r = reward_at(t, s);
+  EXPECT_NEAR(r.cmd, 2.0, 1e-12);
+  // attitude kernel of the hover (the drone is a little past upright), not the loop's 2
+  EXPECT_LT(r.task, 2.0);
+  EXPECT_GT(r.task, 1.5);
+  // Ang.Err counts the loop's steps only: recovery steps at ω_y = −2 do not change it
+  EXPECT_NEAR(t.mean_rate_error_rad_s(), 1.0, 1e-9);
+  for (int k = 0; k < 10; ++k) t.update(s);
+  EXPECT_NEAR(t.mean_rate_error_rad_s(), 1.0, 1e-9);
+  EXPECT_GT(loop_steps, 20);
+}
+
 TEST(TaskReward, RollHandComputedAtStart) {
   const TaskGeometry g{Eigen::Vector3d(0, 0, 3), -1.0};
   QuadState s = level_at(g.anchor_w, -1.0);

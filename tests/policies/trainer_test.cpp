@@ -93,6 +93,27 @@ TEST(Trainer, HoverSmokeReturnRises) {
   }
 }
 
+TEST(Trainer, GuidancePullsTheActorTowardsTheGeometricController) {
+  TrainConfig c = tiny_config();
+  c.total_steps = 64 * 8 * 30;
+  c.guide.coef = 5.0;
+  c.guide.until = 1.0;
+  auto t = fresh(c);
+  while (!t->done()) t->iterate();
+  const auto& log = t->log();
+  ASSERT_GE(log.size(), 30u);
+  for (const auto& r : log) EXPECT_GT(r.guide_loss, 0.0);
+  const double first = (log[0].guide_loss + log[1].guide_loss) / 2;
+  const double last = (log[log.size() - 2].guide_loss + log.back().guide_loss) / 2;
+  std::cout << "guide loss " << first << " -> " << last << "\n";
+  EXPECT_LT(last, 0.5 * first);
+  // off (the default): no term at all
+  TrainConfig d = tiny_config();
+  auto u = fresh(d);
+  while (!u->done()) u->iterate();
+  for (const auto& r : u->log()) EXPECT_EQ(r.guide_loss, 0.0);
+}
+
 TEST(Trainer, SameSeedSameThreadsSameRows) {
   const TrainConfig c = tiny_config();
   auto a = fresh(c), b = fresh(c);
