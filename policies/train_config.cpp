@@ -62,8 +62,8 @@ void validate(const TrainConfig& c) {
   if (!(c.guide.coef >= 0) || !std::isfinite(c.guide.coef)) {
     bad("guide.coef", "must be finite and >= 0, got " + num(c.guide.coef));
   }
-  if (!(c.guide.until > 0 && c.guide.until <= 1)) {
-    bad("guide.until", "must lie in (0, 1], got " + num(c.guide.until));
+  if (!(c.guide.until > 0 && std::isfinite(c.guide.until))) {
+    bad("guide.until", "must be finite and > 0, got " + num(c.guide.until));
   }
   double w = 0;
   for (double x : c.tasks.weight) {

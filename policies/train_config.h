@@ -57,15 +57,15 @@ struct CurriculumConfig {
 // Teacher guidance (ours, not the paper's; off by default): while progress < until, the
 // actor's mean is also pulled towards the `geometric` controller's action on the same
 // (noisy) actor observation, L_g = coef(progress) · ½ · mean ‖μ(o) − a_geometric(o)‖²,
-// coef falling linearly from `coef` to 0 at `until`. The states come from the student's
-// own rollouts (DAgger-style), the PPO objective is unchanged, and after `until` the
-// policy is trained by PPO alone. Why: from scratch, Flip and Roll end in a local optimum
+// coef falling linearly from `coef` to 0 at progress `until` (until > 1: the run ends
+// with coef · (1 − 1/until) > 0). The states come from the student's own rollouts
+// (DAgger-style) and the PPO objective is unchanged; past `until` PPO trains alone. Why: from scratch, Flip and Roll end in a local optimum
 // — spin at the commanded rate with zero thrust and fall — that neither an entropy bonus
 // nor a crash penalty got out of within our budget (docs/training.md); the controller
 // shows the phase-locked thrust that keeps altitude while turning.
 struct GuideConfig {
   double coef = 0.0;   // 0: off
-  double until = 0.3;  // fraction of the run after which the guidance is 0
+  double until = 0.3;  // progress at which the weight reaches 0 (> 1: still on at the end)
 };
 
 struct TrainConfig {

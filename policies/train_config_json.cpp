@@ -186,7 +186,7 @@ void read(Obj& root, TrainConfig& c) {
   });
   root.object("guide", [&](Obj& o) {
     o.number("coef", c.guide.coef, 0.0, kBig);
-    o.number("until", c.guide.until, 1e-9, 1.0);
+    o.number("until", c.guide.until, 1e-9, 100.0);
   });
   root.object("tasks", [&](Obj& o) {
     harness::TrainTasks& t = c.tasks;

@@ -140,6 +140,21 @@ TEST(TrainConfig, TerminationPenaltyRamp) {
             std::string::npos);
 }
 
+TEST(TrainConfig, GuideSchedule) {
+  GuideConfig g;
+  EXPECT_DOUBLE_EQ(guide_coef(g, 0.0), 0.0);  // off by default
+  g.coef = 10;
+  g.until = 0.5;
+  EXPECT_DOUBLE_EQ(guide_coef(g, 0.0), 10.0);
+  EXPECT_DOUBLE_EQ(guide_coef(g, 0.25), 5.0);
+  EXPECT_DOUBLE_EQ(guide_coef(g, 0.5), 0.0);
+  EXPECT_DOUBLE_EQ(guide_coef(g, 0.9), 0.0);
+  g.until = 2.0;  // still half on at the end
+  EXPECT_DOUBLE_EQ(guide_coef(g, 1.0), 5.0);
+  EXPECT_NE(error_of(R"({"guide": {"coef": -1}})").find("guide.coef"), std::string::npos);
+  EXPECT_NE(error_of(R"({"guide": {"until": 0}})").find("guide.until"), std::string::npos);
+}
+
 TEST(TrainConfig, TaskRestriction) {
   TrainConfig c;
   restrict_tasks(c, parse_task_list("hover,roll"));
