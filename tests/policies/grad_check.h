@@ -7,9 +7,17 @@
 #include <functional>
 #include <string>
 
+#include "physics/rng.h"
 #include "policies/tensor.h"
 
 namespace gear::policies::testing {
+
+// an r × c matrix of standard normal draws
+inline Mat<double> randn(int r, int c, Rng& rng) {
+  Mat<double> m(r, c);
+  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = rng.normal();
+  return m;
+}
 
 // element-wise: |analytic − numeric| ≤ rel · max(|analytic|, |numeric|) + abs_floor
 inline void expect_close_grad(const Vec<double>& analytic, const Vec<double>& numeric,

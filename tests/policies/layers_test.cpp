@@ -11,12 +11,7 @@ namespace {
 
 using testing::expect_close_grad;
 using testing::numeric_grad;
-
-Mat<double> randn(int r, int c, Rng& rng) {
-  Mat<double> m(r, c);
-  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = rng.normal();
-  return m;
-}
+using testing::randn;
 
 TEST(Dense, GradientsMatchFiniteDifferences) {
   Rng rng(1);

@@ -1,16 +1,12 @@
 // Small helpers shared by the network tests.
 #pragma once
+#include "grad_check.h"
 #include "physics/rng.h"
 #include "policies/networks.h"
 
 namespace gear::policies::testing {
 
-inline Mat<double> randn(int r, int c, Rng& rng) {
-  Mat<double> m(r, c);
-  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = rng.normal();
-  return m;
-}
-
+// randn: grad_check.h
 inline Vec<double> init_params(const Network<double>& net, Rng& rng, double noise) {
   Vec<double> theta(net.param_count());
   net.init(theta.data(), rng);
