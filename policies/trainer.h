@@ -2,7 +2,8 @@
 // advantage normalisation, per-task value normalisation (one per critic head), clipped
 // PPO epochs with each minibatch split over the threads (one Agent::Workspace each),
 // KL-adaptive learning rate, curriculum, observation normaliser, training log,
-// checkpoint and exact resume.
+// checkpoint and exact resume; optionally a ramped crash penalty and teacher guidance
+// towards the geometric controller (TrainConfig::guide, docs/training.md).
 //
 // Determinism and resume: every random stream is derived from (seed, counter) — the
 // env seed and the action-noise streams from (seed, segment), the minibatch shuffle from
