@@ -1,7 +1,8 @@
 // gear train: PPO training of one variant (policies/trainer.h) into a run directory:
 // DIR/config.json (everything to reproduce it), DIR/train_log.csv, DIR/checkpoint/
 // (latest segment start), DIR/policy (final agent, for gear eval --policy) and
-// DIR/curves/*.png. --resume continues from DIR/checkpoint with DIR/config.json.
+// DIR/curves/*.png. --resume continues from DIR/checkpoint with DIR/config.json; --init
+// starts from a trained policy instead of fresh weights (fine-tuning, recorded in config.json).
 // Also gear curves: the training-curve PNGs of one or more train_log.csv files.
 #include <unistd.h>
 
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "harness/sha256.h"
 #include "policies/agent.h"
 #include "policies/train_config.h"
 #include "policies/trainer.h"
@@ -35,6 +37,7 @@ using policies::TrainLogRow;
 
 struct TrainArgs {
   std::string variant, tasks, config = "policies/configs/gear.json", out;
+  std::string init;  // warm start: a policy file of the same variant and architecture
   long long steps = 0;
   long long seed = -1;
   int threads = 0;
@@ -134,6 +137,7 @@ json run_record(const TrainArgs& a, const TrainConfig& c, const std::string& con
   j["tasks"] = tasks;
   j["train_config"] = json::parse(policies::train_config_to_json_text(c));
   j["resumed"] = json::array();
+  if (!a.init.empty()) j["init"] = {{"policy", a.init}, {"sha256", harness::sha256_file(a.init)}};
   return j;
 }
 
@@ -189,7 +193,21 @@ void run_train(const TrainArgs& a) {
     if (!a.tasks.empty()) policies::restrict_tasks(cfg, policies::parse_task_list(a.tasks));
     policies::validate(cfg);
     // build everything before writing anything: a bad variant leaves no directory behind
-    auto agent = policies::make_agent(variant, cfg.agent, cfg.seed);
+    std::unique_ptr<policies::Agent> agent;
+    if (a.init.empty()) {
+      agent = policies::make_agent(variant, cfg.agent, cfg.seed);
+    } else {
+      // fine-tuning: weights, normaliser and Adam state from the policy; the trainer's
+      // value statistics, counters and curriculum start afresh from the config
+      agent = policies::load_agent(a.init, variant);
+      const policies::AgentConfig& have = agent->config();
+      if (have.hidden != cfg.agent.hidden || have.layers != cfg.agent.layers ||
+          have.film_hidden != cfg.agent.film_hidden) {
+        throw std::runtime_error(a.init + ": field 'config' (hidden " + std::to_string(have.hidden) + ", layers " +
+                                 std::to_string(have.layers) + ", film_hidden " + std::to_string(have.film_hidden) +
+                                 ") differs from the training config's agent (" + a.config + ")");
+      }
+    }
     trainer = std::make_unique<Trainer>(cfg, std::move(agent));
     fs::create_directories(out);
     TrainArgs rec_args = a;
@@ -240,6 +258,9 @@ void add_train(CLI::App& app) {
   cmd->add_option("--threads", args->threads, "worker threads (overrides threads)")->check(CLI::PositiveNumber);
   cmd->add_option("--out", args->out, "run directory")->required();
   cmd->add_flag("--resume", args->resume, "continue the run in --out from its last checkpoint");
+  cmd->add_option("--init", args->init, "start from this policy (same variant and sizes): fine-tuning")
+      ->check(CLI::ExistingFile)
+      ->excludes("--resume");
   cmd->callback([args] { run_train(*args); });
 
   auto cargs = std::make_shared<std::pair<std::vector<std::string>, std::string>>();

@@ -3,62 +3,17 @@
 // exit 1 and leaves --out untouched; results.json numbers do not depend on --threads;
 // several --policy values give one report with a row set per policy; gear check passes
 // on the committed baseline and fails on a baseline the run cannot meet.
-#include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
+#include "gear_cli.h"
 
-#include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
-#include <string>
 
 namespace {
 
-namespace fs = std::filesystem;
+using namespace gear_cli_test;
 using nlohmann::json;
 
-const std::string kGear = std::string(GEAR_BINARY_DIR) + "/gear";
-const std::string kSrc = GEAR_SOURCE_DIR;
-
-struct GearRun {
-  int rc = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-class Eval : public ::testing::Test {
+class Eval : public GearCli {
  protected:
-  void SetUp() override {
-    tmp = fs::temp_directory_path() /
-          ("gear_eval_test_" + std::to_string(::getpid()) + "_" +
-           ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(tmp);
-    fs::create_directories(tmp);
-  }
-  void TearDown() override { fs::remove_all(tmp); }
-
-  // runs gear with args from the source root; captures stdout and stderr
-  GearRun gear(const std::string& args) {
-    const std::string o = (tmp / "stdout.txt").string(), e = (tmp / "stderr.txt").string();
-    const std::string cmd = "cd '" + kSrc + "' && '" + kGear + "' " + args + " >'" + o +
-                            "' 2>'" + e + "'";
-    const int status = std::system(cmd.c_str());
-    GearRun r;
-    r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(o);
-    r.err = slurp(e);
-    fs::remove(o);
-    fs::remove(e);
-    return r;
-  }
-
   // a directory holding an earlier result, to prove failures do not touch it
   fs::path earlier_results() {
     const fs::path out = tmp / "out";
@@ -70,8 +25,6 @@ class Eval : public ::testing::Test {
   std::size_t entries(const fs::path& p) {
     return static_cast<std::size_t>(std::distance(fs::directory_iterator(p), fs::directory_iterator()));
   }
-
-  fs::path tmp;
 };
 
 TEST_F(Eval, MalformedScenarioLeavesOutUntouched) {

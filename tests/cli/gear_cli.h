@@ -1,0 +1,62 @@
+// Shared fixture of the end-to-end CLI tests: a fresh temporary directory per test and
+// gear(args), which runs build/gear from the source root as a person would and captures
+// its exit status, stdout and stderr.
+#pragma once
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace gear_cli_test {
+
+namespace fs = std::filesystem;
+
+inline const std::string kGear = std::string(GEAR_BINARY_DIR) + "/gear";
+inline const std::string kSrc = GEAR_SOURCE_DIR;
+
+struct GearRun {
+  int rc = -1;
+  std::string out, err;
+};
+
+inline std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class GearCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    tmp = fs::temp_directory_path() /
+          ("gear_cli_test_" + std::to_string(::getpid()) + "_" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(tmp);
+    fs::create_directories(tmp);
+  }
+  void TearDown() override { fs::remove_all(tmp); }
+
+  GearRun gear(const std::string& args) {
+    const std::string o = (tmp / "stdout.txt").string(), e = (tmp / "stderr.txt").string();
+    const std::string cmd = "cd '" + kSrc + "' && '" + kGear + "' " + args + " >'" + o +
+                            "' 2>'" + e + "'";
+    const int status = std::system(cmd.c_str());
+    GearRun r;
+    r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(o);
+    r.err = slurp(e);
+    fs::remove(o);
+    fs::remove(e);
+    return r;
+  }
+
+  fs::path tmp;
+};
+
+}  // namespace gear_cli_test

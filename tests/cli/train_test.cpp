@@ -1,0 +1,106 @@
+// End-to-end tests of cli/cmd_train.cpp's warm start: gear train --init POLICY starts
+// from the policy's weights (its Gaussian σ shows in the first log row), records the
+// policy and its sha256 in config.json, and refuses a policy of another variant or of
+// other sizes with an error naming the file, exit 1 and no run directory.
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "gear_cli.h"
+
+namespace {
+
+using namespace gear_cli_test;
+using nlohmann::json;
+
+class TrainInit : public GearCli {
+ protected:
+  // the tiny hover config of the trainer tests; lr 1e-12 keeps the weights as loaded
+  fs::path config(bool frozen, int film_hidden = 16) {
+    json c = json::parse(slurp(kSrc + "/policies/configs/hover_smoke.json"));
+    if (frozen) c["lr"] = {{"schedule", "constant"}, {"initial", 1e-12}, {"min", 1e-12}};
+    c["agent"]["film_hidden"] = film_hidden;
+    const fs::path p = tmp / (std::string(frozen ? "frozen" : "learn") + std::to_string(film_hidden) + ".json");
+    std::ofstream(p) << c.dump(2);
+    return p;
+  }
+
+  GearRun train(const fs::path& cfg, const fs::path& out, const std::string& extra = "",
+                const std::string& variant = "mlp-multihead-film") {
+    return gear("train --variant " + variant + " --config '" + cfg.string() + "' --steps 8192 --threads 1 --out '" +
+                out.string() + "' " + extra);
+  }
+
+  // the action_std column of a train_log.csv
+  std::vector<double> action_std(const fs::path& run) {
+    std::istringstream in(slurp(run / "train_log.csv"));
+    std::string line, cell;
+    std::getline(in, line);
+    int col = -1, k = 0;
+    for (std::istringstream h(line); std::getline(h, cell, ','); ++k)
+      if (cell == "action_std") col = k;
+    std::vector<double> v;
+    while (std::getline(in, line)) {
+      std::istringstream r(line);
+      for (int i = 0; std::getline(r, cell, ','); ++i)
+        if (i == col) v.push_back(std::stod(cell));
+    }
+    return v;
+  }
+
+  std::string sha256sum(const fs::path& p) {
+    const std::string cmd = "sha256sum '" + p.string() + "'";
+    FILE* f = ::popen(cmd.c_str(), "r");
+    std::array<char, 65> buf{};
+    const std::size_t n = f ? std::fread(buf.data(), 1, 64, f) : 0;
+    if (f) ::pclose(f);
+    return std::string(buf.data(), n);
+  }
+};
+
+TEST_F(TrainInit, StartsFromThePolicyAndRecordsIt) {
+  const fs::path a = tmp / "a", b = tmp / "b", fresh = tmp / "fresh";
+  ASSERT_EQ(train(config(false), a).rc, 0);
+  const GearRun rb = train(config(true), b, "--init '" + (a / "policy").string() + "'");
+  ASSERT_EQ(rb.rc, 0) << rb.err;
+  ASSERT_EQ(train(config(true), fresh).rc, 0);
+
+  const std::vector<double> sa = action_std(a), sb = action_std(b), sf = action_std(fresh);
+  ASSERT_EQ(sa.size(), 2u);
+  ASSERT_EQ(sb.size(), 2u);
+  ASSERT_EQ(sf.size(), 2u);
+  EXPECT_NEAR(sf[0], std::exp(-0.5), 1e-5);  // fresh weights: init_log_std
+  EXPECT_GT(std::abs(sa[1] - sa[0]), 1e-4);  // a's σ moved while it learned
+  // b starts where a ended (σ is a trained parameter), and lr 1e-12 keeps it there
+  EXPECT_GT(std::abs(sb[0] - sf[0]), 1e-4) << "b started from fresh weights";
+  EXPECT_NEAR(sb[0], sb[1], 1e-9);
+
+  const json rec = json::parse(slurp(b / "config.json"));
+  EXPECT_EQ(rec.at("init").at("policy"), (a / "policy").string());
+  EXPECT_EQ(rec.at("init").at("sha256"), sha256sum(a / "policy"));
+  EXPECT_FALSE(json::parse(slurp(a / "config.json")).contains("init"));
+}
+
+TEST_F(TrainInit, RefusesAnotherVariantOrOtherSizes) {
+  const fs::path a = tmp / "a";
+  ASSERT_EQ(train(config(false), a).rc, 0);
+  const std::string init = "--init '" + (a / "policy").string() + "'";
+
+  const GearRun wrong_variant = train(config(false), tmp / "v", init, "mlp-film");
+  EXPECT_EQ(wrong_variant.rc, 1);
+  EXPECT_NE(wrong_variant.err.find((a / "policy").string()), std::string::npos) << wrong_variant.err;
+  EXPECT_FALSE(fs::exists(tmp / "v"));
+
+  const GearRun wrong_size = train(config(false, 8), tmp / "s", init);
+  EXPECT_EQ(wrong_size.rc, 1);
+  EXPECT_NE(wrong_size.err.find((a / "policy").string()), std::string::npos) << wrong_size.err;
+  EXPECT_NE(wrong_size.err.find("film_hidden"), std::string::npos) << wrong_size.err;
+  EXPECT_FALSE(fs::exists(tmp / "s"));
+
+  const GearRun with_resume = train(config(false), tmp / "r", init + " --resume");
+  EXPECT_NE(with_resume.rc, 0);
+}
+
+}  // namespace
