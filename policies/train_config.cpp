@@ -62,6 +62,9 @@ void validate(const TrainConfig& c) {
   if (!(c.guide.coef >= 0) || !std::isfinite(c.guide.coef)) {
     bad("guide.coef", "must be finite and >= 0, got " + num(c.guide.coef));
   }
+  for (double w : c.guide.tasks) {
+    if (!(w >= 0) || !std::isfinite(w)) bad("guide.tasks", "must be finite and >= 0, got " + num(w));
+  }
   if (!(c.guide.until > 0 && std::isfinite(c.guide.until))) {
     bad("guide.until", "must be finite and > 0, got " + num(c.guide.until));
   }

@@ -63,9 +63,14 @@ struct CurriculumConfig {
 // — spin at the commanded rate with zero thrust and fall — that neither an entropy bonus
 // nor a crash penalty got out of within our budget (docs/training.md); the controller
 // shows the phase-locked thrust that keeps altitude while turning.
+// `tasks` scales the weight per task (1 each by default): the teacher's hover and rotate
+// laws track the same reference the reward scores, its flip is a scripted turn that does
+// not follow the 0.5 m loop (harness/geometric_controller.h), so a fine-tune may want it
+// weaker there.
 struct GuideConfig {
   double coef = 0.0;   // 0: off
   double until = 0.3;  // progress at which the weight reaches 0 (> 1: still on at the end)
+  std::array<double, harness::kTaskCount> tasks{1.0, 1.0, 1.0, 1.0};  // per-task factor
 };
 
 struct TrainConfig {

@@ -187,6 +187,7 @@ void read(Obj& root, TrainConfig& c) {
   root.object("guide", [&](Obj& o) {
     o.number("coef", c.guide.coef, 0.0, kBig);
     o.number("until", c.guide.until, 1e-9, 100.0);
+    per_task(o, "tasks", c.guide.tasks, 0.0, kBig);
   });
   root.object("tasks", [&](Obj& o) {
     harness::TrainTasks& t = c.tasks;
@@ -323,7 +324,7 @@ std::string train_config_to_json_text(const TrainConfig& c) {
   j["curriculum"] = {{"start", c.curriculum.start},
                      {"end", c.curriculum.end},
                      {"ramp_fraction", c.curriculum.ramp_fraction}};
-  j["guide"] = {{"coef", c.guide.coef}, {"until", c.guide.until}};
+  j["guide"] = {{"coef", c.guide.coef}, {"until", c.guide.until}, {"tasks", per_task_json(c.guide.tasks)}};
   const harness::TrainTasks& t = c.tasks;
   json cmd = json::object();
   for (harness::Task k : harness::kAllTasks) {

@@ -310,10 +310,14 @@ void Trainer::update() {
         tb.terms = ppo_loss<float>(samples, tb.mean_out, log_std, tb.value_out, config_.ppo.loss, mb,
                                    &tb.d_mean, &tb.d_log_std, &tb.d_value);
         tb.guide_loss = 0;
-        if (guide > 0) {  // L_g = guide · ½ · Σ‖μ − a_T‖² / mb, added to the PPO gradient
-          const Eigen::MatrixXf diff = tb.mean_out.leftCols(n) - tb.teacher.leftCols(n);
-          tb.d_mean.leftCols(n) += static_cast<float>(guide / mb) * diff;
-          tb.guide_loss = 0.5 * guide / mb * double(diff.squaredNorm());
+        if (guide > 0) {  // L_g = Σ guide·w_task · ½‖μ − a_T‖² / mb, added to the PPO gradient
+          for (int j = 0; j < n; ++j) {
+            const double w = guide * config_.guide.tasks[tb.task(j)] / mb;
+            if (w == 0) continue;
+            const auto diff = tb.mean_out.col(j) - tb.teacher.col(j);
+            tb.d_mean.col(j) += static_cast<float>(w) * diff;
+            tb.guide_loss += 0.5 * w * double(diff.squaredNorm());
+          }
         }
         agent_->backward_train(*tb.ws, tb.d_mean, tb.d_value, tb.d_log_std);
       });

@@ -50,6 +50,7 @@ TEST(TrainConfig, RoundTripsEveryField) {
   c.lr.kl_target = 0.01;
   c.lr.factor = 1.2;
   c.curriculum = {0.1, 0.9, 0.3};
+  c.guide = {7.0, 1.5, {1.0, 0.25, 2.0, 3.0}};
   c.tasks.weight = {1, 2, 3, 4};
   c.tasks.cmd[1] = {3, 7};
   c.tasks.dr.mass = 0.05;
@@ -71,6 +72,8 @@ TEST(TrainConfig, RoundTripsEveryField) {
   EXPECT_EQ(back.tasks.cmd[1].hi, 7.0);
   EXPECT_EQ(back.ppo.termination_penalty, 25.0);
   EXPECT_EQ(back.ppo.termination_penalty_ramp, 0.4);
+  EXPECT_EQ(back.guide.coef, 7.0);
+  EXPECT_EQ(back.guide.tasks[1], 0.25);
 }
 
 TEST(TrainConfig, MissingKeysKeepDefaults) {
@@ -153,6 +156,8 @@ TEST(TrainConfig, GuideSchedule) {
   EXPECT_DOUBLE_EQ(guide_coef(g, 1.0), 5.0);
   EXPECT_NE(error_of(R"({"guide": {"coef": -1}})").find("guide.coef"), std::string::npos);
   EXPECT_NE(error_of(R"({"guide": {"until": 0}})").find("guide.until"), std::string::npos);
+  EXPECT_NE(error_of(R"({"guide": {"tasks": {"flip": -1}}})").find("guide.tasks.flip"), std::string::npos);
+  EXPECT_NE(error_of(R"({"guide": {"tasks": {"loop": 1}}})").find("loop"), std::string::npos);
 }
 
 TEST(TrainConfig, TaskRestriction) {

@@ -112,6 +112,12 @@ TEST(Trainer, GuidancePullsTheActorTowardsTheGeometricController) {
   auto u = fresh(d);
   while (!u->done()) u->iterate();
   for (const auto& r : u->log()) EXPECT_EQ(r.guide_loss, 0.0);
+  // on, but with the (only) trained task's factor 0: no term either
+  TrainConfig h = c;
+  h.guide.tasks[static_cast<int>(harness::Task::hover)] = 0.0;
+  auto v = fresh(h);
+  for (int i = 0; i < 3; ++i) v->iterate();
+  for (const auto& r : v->log()) EXPECT_EQ(r.guide_loss, 0.0);
 }
 
 TEST(Trainer, SameSeedSameThreadsSameRows) {
