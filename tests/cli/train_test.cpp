@@ -99,8 +99,10 @@ TEST_F(TrainInit, RefusesAnotherVariantOrOtherSizes) {
   EXPECT_NE(wrong_size.err.find("film_hidden"), std::string::npos) << wrong_size.err;
   EXPECT_FALSE(fs::exists(tmp / "s"));
 
+  // refused by the option parser itself (a --resume without a checkpoint fails anyway)
   const GearRun with_resume = train(config(false), tmp / "r", init + " --resume");
   EXPECT_NE(with_resume.rc, 0);
+  EXPECT_NE(with_resume.err.find("excludes"), std::string::npos) << with_resume.err;
 }
 
 }  // namespace
