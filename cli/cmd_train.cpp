@@ -207,6 +207,7 @@ void run_train(const TrainArgs& a) {
                                  std::to_string(have.layers) + ", film_hidden " + std::to_string(have.film_hidden) +
                                  ") differs from the training config's agent (" + a.config + ")");
       }
+      agent->set_mirror(cfg.agent.mirror);  // behaviour, not shape: the config decides
     }
     trainer = std::make_unique<Trainer>(cfg, std::move(agent));
     fs::create_directories(out);

@@ -22,8 +22,30 @@ void check_shape(const char* where, const char* what, Eigen::Index rows, Eigen::
                                 std::to_string(want_cols));
 }
 
+// the columns to reflect (scalar < 0) and their reflected copy; false when none is
+bool canonicalize(const Eigen::Ref<const Eigen::MatrixXf>& actor_obs, Mat<float>& out,
+                  std::vector<char>& flip) {
+  const Eigen::Index B = actor_obs.cols();
+  flip.assign(static_cast<size_t>(B), 0);
+  bool any = false;
+  for (Eigen::Index b = 0; b < B; ++b) any |= (flip[b] = actor_obs(obs::kCmdScalar, b) < 0.0f);
+  if (!any) return false;
+  out = actor_obs;
+  const Eigen::VectorXf& m = mirror_actor_signs();
+  for (Eigen::Index b = 0; b < B; ++b)
+    if (flip[b]) out.col(b).array() *= m.array();
+  return true;
+}
+
+void reflect_columns(const std::vector<char>& flip, Eigen::Ref<Eigen::MatrixXf> action) {
+  const Eigen::VectorXf& m = mirror_action_signs();
+  for (Eigen::Index b = 0; b < action.cols(); ++b)
+    if (flip[b]) action.col(b).array() *= m.array();
+}
+
 struct TrainWorkspace final : Agent::Workspace {
-  Mat<float> actor_in, critic_in, value_row;
+  Mat<float> actor_raw, actor_in, critic_in, value_row, d_mean;
+  std::vector<char> flip;  // columns reflected by the canonicalisation
   Eigen::VectorXi actor_task, critic_task;
   std::unique_ptr<Network<float>::Cache> actor_cache, critic_cache;
   Eigen::VectorXf grad;
@@ -38,8 +60,31 @@ TrainWorkspace& as_train(Agent::Workspace& ws) {
 
 }  // namespace
 
+const Eigen::VectorXf& mirror_actor_signs() {
+  static const Eigen::VectorXf m = [] {
+    Eigen::VectorXf v = Eigen::VectorXf::Ones(obs::kActorDim);
+    const float s[3] = {1, -1, 1};                     // polar vectors: y → −y
+    for (int i = 0; i < 3; ++i) {
+      v(obs::kPRel + i) = s[i];
+      v(obs::kVRel + i) = s[i];
+      v(obs::kOmegaRel + i) = -s[i];                   // ω is axial: x, z flip
+      for (int j = 0; j < 3; ++j) v(obs::kRRel + 3 * j + i) = s[i] * s[j];  // M R M
+    }
+    v.segment(obs::kPrevAction, obs::kActionDim) = mirror_action_signs();
+    v(obs::kCmdScalar) = -1;
+    return v;
+  }();
+  return m;
+}
+
+const Eigen::VectorXf& mirror_action_signs() {
+  static const Eigen::VectorXf m = (Eigen::VectorXf(obs::kActionDim) << 1, -1, 1, -1).finished();
+  return m;
+}
+
 struct AgentImpl::InferCache {
-  Mat<float> in, out;
+  Mat<float> raw, in, out;
+  std::vector<char> flip;
   Eigen::VectorXi task;
   std::unique_ptr<Network<float>::Cache> actor, critic;
 };
@@ -110,8 +155,13 @@ void AgentImpl::act_mean(const Eigen::Ref<const Eigen::MatrixXf>& actor_obs,
               actor_obs.cols());
   auto c = acquire();
   task_from_actor_obs(actor_obs, c->task);
-  actor_norm_.apply(actor_obs, c->in);
+  const bool flipped = config_.mirror && canonicalize(actor_obs, c->raw, c->flip);
+  if (flipped)
+    actor_norm_.apply(c->raw, c->in);
+  else
+    actor_norm_.apply(actor_obs, c->in);
   nets_->actor->forward(theta_.data() + actor_offset(), c->in, c->task, *c->actor, mean);
+  if (flipped) reflect_columns(c->flip, mean);
   release(std::move(c));
 }
 
@@ -181,7 +231,12 @@ void AgentImpl::forward_train(Workspace& w, const Eigen::Ref<const Eigen::Matrix
   check_shape("Agent::forward_train", "critic_obs", critic_obs.rows(), critic_obs.cols(),
               obs::kCriticDim, B);
   check_shape("Agent::forward_train", "task", task.size(), 1, B, 1);
-  actor_norm_.apply(actor_obs, ws.actor_in);
+  if (config_.mirror && canonicalize(actor_obs, ws.actor_raw, ws.flip))
+    actor_norm_.apply(ws.actor_raw, ws.actor_in);
+  else {
+    ws.flip.assign(static_cast<size_t>(B), 0);
+    actor_norm_.apply(actor_obs, ws.actor_in);
+  }
   critic_norm_.apply(critic_obs, ws.critic_in);
   task_from_actor_obs(actor_obs, ws.actor_task);
   ws.critic_task = task;
@@ -189,6 +244,7 @@ void AgentImpl::forward_train(Workspace& w, const Eigen::Ref<const Eigen::Matrix
   value.resize(B);
   nets_->actor->forward(theta_.data() + actor_offset(), ws.actor_in, ws.actor_task,
                         *ws.actor_cache, mean);
+  reflect_columns(ws.flip, mean);
   Eigen::Map<Mat<float>> value_row(value.data(), 1, B);
   nets_->critic->forward(theta_.data() + critic_offset(), ws.critic_in, ws.critic_task,
                          *ws.critic_cache, value_row);
@@ -205,7 +261,10 @@ void AgentImpl::backward_train(Workspace& w, const Eigen::Ref<const Eigen::Matri
   check_shape("Agent::backward_train", "d_value", d_value.size(), 1, B, 1);
   check_shape("Agent::backward_train", "d_log_std", d_log_std.size(), 1, obs::kActionDim, 1);
   if (ws.grad.size() != theta_.size()) ws.grad.setZero(theta_.size());
-  nets_->actor->backward(theta_.data() + actor_offset(), d_mean, *ws.actor_cache,
+  // the mean is M·net(M o) on reflected columns, so d/d net = M · d/d mean
+  ws.d_mean = d_mean;
+  reflect_columns(ws.flip, ws.d_mean);
+  nets_->actor->backward(theta_.data() + actor_offset(), ws.d_mean, *ws.actor_cache,
                          ws.grad.data() + actor_offset(), nullptr);
   Eigen::Map<const Mat<float>> dv(d_value.data(), 1, B);
   nets_->critic->backward(theta_.data() + critic_offset(), dv, *ws.critic_cache,
@@ -238,7 +297,12 @@ void AgentImpl::update_normalizer(const Eigen::Ref<const Eigen::MatrixXf>& actor
               obs::kActorDim, actor_obs.cols());
   check_shape("Agent::update_normalizer", "critic_obs", critic_obs.rows(), critic_obs.cols(),
               obs::kCriticDim, critic_obs.cols());
-  actor_norm_.update(actor_obs);
+  Mat<float> canonical;
+  std::vector<char> flip;
+  if (config_.mirror && canonicalize(actor_obs, canonical, flip))
+    actor_norm_.update(canonical);  // the statistics of what the network sees
+  else
+    actor_norm_.update(actor_obs);
   critic_norm_.update(critic_obs);
 }
 

@@ -23,7 +23,18 @@ struct AgentConfig {
   int layers = 2;               // hidden layers in actor and critic
   int film_hidden = 64;         // FiLM generator width
   double init_log_std = -0.5;   // initial state-independent log-std of the Gaussian head
+  bool mirror = false;          // reflection canonicalisation of the actor (below)
 };
+
+// Reflection canonicalisation (AgentConfig::mirror, docs/symmetry.md): a column whose
+// command scalar is negative (Roll −N, Rotate −v) is reflected through the body x-z plane
+// (y → −y) before the actor's normaliser and network see it, and the actor's mean is
+// reflected back, so π(M o) = M π(o) exactly and the network only ever meets scalars ≥ 0.
+// The critic sees the raw observation. On the actor observation M flips the y part of
+// p_rel and v_rel, the x and z parts of ω_rel, R_rel(i,j) by s_i s_j with s = (1, −1, 1),
+// ω_x and ω_z of the previous action, and the scalar; on the action, ω_x and ω_z.
+const Eigen::VectorXf& mirror_actor_signs();   // kActorDim entries of ±1
+const Eigen::VectorXf& mirror_action_signs();  // kActionDim entries of ±1
 
 struct VariantInfo {
   std::string name;
@@ -38,6 +49,9 @@ class Agent {
   virtual ~Agent() = default;
   virtual const std::string& variant() const = 0;
   virtual const AgentConfig& config() const = 0;
+  // switch the reflection canonicalisation (a fine-tune may start from a policy trained
+  // without it; the weights do not depend on it)
+  virtual void set_mirror(bool on) = 0;
 
   // --- inference (const, thread-safe) ---
   virtual void act_mean(const Eigen::Ref<const Eigen::MatrixXf>& actor_obs,

@@ -22,6 +22,7 @@ class AgentImpl final : public Agent {
 
   const std::string& variant() const override { return spec_.name; }
   const AgentConfig& config() const override { return config_; }
+  void set_mirror(bool on) override { config_.mirror = on; }
   void act_mean(const Eigen::Ref<const Eigen::MatrixXf>& actor_obs,
                 Eigen::Ref<Eigen::MatrixXf> mean) const override;
   void value(const Eigen::Ref<const Eigen::MatrixXf>& critic_obs,

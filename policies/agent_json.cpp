@@ -59,7 +59,8 @@ void to_json(json& j, const AgentConfig& c) {
   j = {{"hidden", c.hidden},
        {"layers", c.layers},
        {"film_hidden", c.film_hidden},
-       {"init_log_std", c.init_log_std}};
+       {"init_log_std", c.init_log_std},
+       {"mirror", c.mirror}};
 }
 
 void AgentImpl::save(const std::string& path) const {
@@ -170,6 +171,7 @@ std::unique_ptr<Agent> load_agent(const std::string& path) {
     cfg.layers = c.at("layers").get<int>();
     cfg.film_hidden = c.at("film_hidden").get<int>();
     cfg.init_log_std = c.at("init_log_std").get<double>();
+    cfg.mirror = c.value("mirror", false);  // files before the option have none
     std::unique_ptr<AgentImpl> a;
     try {
       a = std::make_unique<AgentImpl>(*spec, cfg);

@@ -241,6 +241,7 @@ void read(Obj& root, TrainConfig& c) {
     o.integer("layers", c.agent.layers, 1, 64);
     o.integer("film_hidden", c.agent.film_hidden, 1, 65536);
     o.number("init_log_std", c.agent.init_log_std, -20.0, 5.0);
+    o.boolean("mirror", c.agent.mirror);
   });
 }
 
@@ -372,7 +373,8 @@ std::string train_config_to_json_text(const TrainConfig& c) {
   j["agent"] = {{"hidden", c.agent.hidden},
                 {"layers", c.agent.layers},
                 {"film_hidden", c.agent.film_hidden},
-                {"init_log_std", c.agent.init_log_std}};
+                {"init_log_std", c.agent.init_log_std},
+                {"mirror", c.agent.mirror}};
   return j.dump(2) + "\n";
 }
 
