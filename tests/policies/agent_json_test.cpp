@@ -95,6 +95,22 @@ TEST(AgentJson, SaveLoadIsBitIdenticalForEveryVariant) {
   }
 }
 
+// the reflection flag travels with the file; a file written before the option has none
+// and loads with it off
+TEST(AgentJson, MirrorFlagRoundTripsAndDefaultsToOff) {
+  Eigen::MatrixXf ao, co;
+  Eigen::VectorXi task;
+  auto a = used_agent("emlp-multihead-film", ao, co, task);
+  a->set_mirror(true);
+  const std::string path = tmp_path("mirror");
+  a->save(path);
+  EXPECT_TRUE(load_agent(path)->config().mirror);
+  std::remove(path.c_str());
+  // written before the option existed
+  auto b = load_agent(std::string(GEAR_SOURCE_DIR) + "/policies/emlp-multihead-film/base/policy");
+  EXPECT_FALSE(b->config().mirror);
+}
+
 void expect_refused(const std::string& path, const std::string& fragment,
                     const std::string& expected_variant = "") {
   try {

@@ -263,5 +263,129 @@ TEST(Agent, InvariantActionsThroughTheNormalizerInFloat) {
   }
 }
 
+
+// --- reflection canonicalisation (AgentConfig::mirror) ---
+
+// a batch whose command scalars take both signs, and its reflection M·o column by column
+Batch signed_batch(int B, std::uint64_t seed) {
+  Batch b = make_batch(B, seed);
+  for (int j = 0; j < B; ++j) b.actor(obs::kCmdScalar, j) = (j % 2 ? 1.f : -1.f) * (0.5f + 0.1f * j);
+  b.critic.topRows(obs::kActorDim) = b.actor;
+  return b;
+}
+
+Eigen::MatrixXf reflect(const Eigen::MatrixXf& x, const Eigen::VectorXf& m) {
+  return (x.array().colwise() * m.array()).matrix();
+}
+
+TEST(AgentMirror, SignsAreAnInvolutionThatFlipsTheScalar) {
+  const Eigen::VectorXf& m = mirror_actor_signs();
+  ASSERT_EQ(m.size(), obs::kActorDim);
+  EXPECT_TRUE(m.cwiseAbs().isOnes());
+  EXPECT_EQ(m(obs::kCmdScalar), -1.f);
+  EXPECT_EQ(m(obs::kPRel + 1), -1.f);    // p_rel y
+  EXPECT_EQ(m(obs::kOmegaRel + 0), -1.f);  // ω_rel x (axial)
+  EXPECT_EQ(m(obs::kOmegaRel + 1), 1.f);   // pitch rate stays
+  EXPECT_EQ(m(obs::kRRel + 3 * 2 + 2), 1.f);  // R_rel(z, z)
+  EXPECT_EQ(m(obs::kRRel + 3 * 1 + 0), -1.f);  // R_rel(x, y)
+  for (int k = 0; k < harness::kTaskCount; ++k) EXPECT_EQ(m(obs::kCmd + k), 1.f);
+}
+
+// π(M o) = M π(o) for every variant with the option on; and not without it (so the
+// check can fail); columns with a scalar ≥ 0 are untouched by the option
+TEST(AgentMirror, ActorIsReflectionEquivariant) {
+  const Eigen::VectorXf& mo = mirror_actor_signs();
+  const Eigen::VectorXf& ma = mirror_action_signs();
+  for (const char* name : {"emlp-multihead-film", "mlp-multihead-film", "mlp-baseline-xing"}) {
+    SCOPED_TRACE(name);
+    AgentConfig cfg = small();
+    auto plain = make_agent(name, cfg, 3);
+    cfg.mirror = true;
+    auto mirrored = make_agent(name, cfg, 3);
+    const Batch b = signed_batch(8, 6);
+    plain->update_normalizer(b.actor, b.critic);
+    mirrored->update_normalizer(b.actor, b.critic);
+    const Eigen::MatrixXf rb = reflect(b.actor, mo);
+    Eigen::MatrixXf y(4, 8), y_r(4, 8), p(4, 8), p_r(4, 8);
+    mirrored->act_mean(b.actor, y);
+    mirrored->act_mean(rb, y_r);
+    EXPECT_LT((y_r - reflect(y, ma)).cwiseAbs().maxCoeff(), 1e-5f);
+    plain->act_mean(b.actor, p);
+    plain->act_mean(rb, p_r);
+    EXPECT_GT((p_r - reflect(p, ma)).cwiseAbs().maxCoeff(), 1e-3f);
+    // a column whose scalar is positive goes to the network as it is
+    Eigen::MatrixXf pos = b.actor;
+    for (int j = 0; j < 8; ++j) pos(obs::kCmdScalar, j) = std::abs(pos(obs::kCmdScalar, j));
+    auto& impl = dynamic_cast<AgentImpl&>(*mirrored);
+    impl.set_mirror(false);
+    Eigen::MatrixXf off(4, 8), on(4, 8);
+    impl.act_mean(pos, off);
+    impl.set_mirror(true);
+    impl.act_mean(pos, on);
+    EXPECT_EQ(off, on);
+  }
+}
+
+// training sees the same reflected mean, and its gradient is the plain network's on the
+// canonical batch with dL/dmean reflected on the reflected columns
+TEST(AgentMirror, ForwardAndBackwardTrainReflect) {
+  const Eigen::VectorXf& mo = mirror_actor_signs();
+  const Eigen::VectorXf& ma = mirror_action_signs();
+  AgentConfig cfg = small();
+  cfg.mirror = true;
+  auto a = make_agent("emlp-multihead-film", cfg, 4);
+  const int B = 8;
+  const Batch b = signed_batch(B, 7);
+  a->update_normalizer(b.actor, b.critic);
+  Rng rng(11);
+  Eigen::MatrixXf dmean(4, B);
+  for (Eigen::Index i = 0; i < dmean.size(); ++i) dmean.data()[i] = static_cast<float>(rng.normal());
+  const Eigen::VectorXf dvalue = Eigen::VectorXf::Zero(B), dls = Eigen::VectorXf::Zero(4);
+
+  auto ws = a->make_workspace();
+  a->zero_grad(*ws);
+  Eigen::MatrixXf mean, mean_inf(4, B);
+  Eigen::VectorXf value;
+  a->forward_train(*ws, b.actor, b.critic, b.task, mean, value);
+  a->act_mean(b.actor, mean_inf);
+  EXPECT_EQ(mean, mean_inf);
+  a->backward_train(*ws, dmean, dvalue, dls);
+  const Eigen::VectorXf g = AgentImpl::workspace_grad(*ws);
+
+  // the same agent without the option, on the canonical batch (same normaliser state)
+  Eigen::MatrixXf canon = b.actor, dcanon = dmean;
+  for (int j = 0; j < B; ++j)
+    if (b.actor(obs::kCmdScalar, j) < 0) {
+      canon.col(j).array() *= mo.array();
+      dcanon.col(j).array() *= ma.array();
+    }
+  a->set_mirror(false);
+  auto ws2 = a->make_workspace();
+  a->zero_grad(*ws2);
+  Eigen::MatrixXf mean2;
+  a->forward_train(*ws2, canon, b.critic, b.task, mean2, value);
+  for (int j = 0; j < B; ++j)
+    if (b.actor(obs::kCmdScalar, j) < 0) mean2.col(j).array() *= ma.array();
+  EXPECT_LT((mean2 - mean).cwiseAbs().maxCoeff(), 1e-6f);
+  a->backward_train(*ws2, dcanon, dvalue, dls);
+  const Eigen::VectorXf g2 = AgentImpl::workspace_grad(*ws2);
+  const int na = dynamic_cast<AgentImpl&>(*a).critic_offset();
+  EXPECT_GT(g.head(na).cwiseAbs().maxCoeff(), 0.f);
+  EXPECT_LT((g - g2).cwiseAbs().maxCoeff(), 1e-5f * (1.f + g.cwiseAbs().maxCoeff()));
+}
+
+// the normaliser learns the statistics of what the network sees: with every scalar
+// negative, its running mean of the scalar is positive
+TEST(AgentMirror, NormalizerSeesTheCanonicalObservation) {
+  AgentConfig cfg = small();
+  cfg.mirror = true;
+  auto a = make_agent("emlp-multihead-film", cfg, 4);
+  Batch b = signed_batch(8, 8);
+  for (int j = 0; j < 8; ++j) b.actor(obs::kCmdScalar, j) = -std::abs(b.actor(obs::kCmdScalar, j));
+  a->update_normalizer(b.actor, b.critic);
+  const auto& impl = dynamic_cast<const AgentImpl&>(*a);
+  EXPECT_GT(impl.actor_normalizer().mean()(obs::kCmdScalar), 0.0);
+}
+
 }  // namespace
 }  // namespace gear::policies

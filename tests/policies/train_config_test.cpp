@@ -62,6 +62,7 @@ TEST(TrainConfig, RoundTripsEveryField) {
   c.agent.layers = 3;
   c.agent.film_hidden = 16;
   c.agent.init_log_std = -1.0;
+  c.agent.mirror = true;
   const std::string text = train_config_to_json_text(c);
   const TrainConfig back = train_config_from_json_text(text, "x.json");
   EXPECT_EQ(train_config_to_json_text(back), text);
@@ -74,6 +75,7 @@ TEST(TrainConfig, RoundTripsEveryField) {
   EXPECT_EQ(back.ppo.termination_penalty_ramp, 0.4);
   EXPECT_EQ(back.guide.coef, 7.0);
   EXPECT_EQ(back.guide.tasks[1], 0.25);
+  EXPECT_TRUE(back.agent.mirror);
 }
 
 TEST(TrainConfig, MissingKeysKeepDefaults) {
