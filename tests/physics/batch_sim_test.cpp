@@ -149,6 +149,62 @@ TEST(BatchSim, ClosedLoopIsSO2Equivariant) {
   }
 }
 
+// reflection through the x-z plane (world and body y → −y): a mirrored state flown with the
+// mirrored actions (ω_x, ω_z negated) gives the mirrored trajectory — motors 0↔3 and 1↔2
+// swap, their spin directions with them. This is what the actor's reflection
+// canonicalisation (policies/agent.h, AgentConfig::mirror) relies on.
+TEST(BatchSim, ClosedLoopIsMirrorEquivariant) {
+  const QuadParams p = gear_fpv();
+  constexpr int kPairs = 4;
+  BatchSim sim(2 * kPairs, 1, p);
+  Rng rng(12);
+  const Eigen::Matrix3d M = Eigen::Vector3d(1, -1, 1).asDiagonal();
+  const Eigen::Vector3d axial(-1, 1, -1);  // how ω transforms
+  std::vector<Eigen::Vector3d> start(kPairs);
+  for (int j = 0; j < kPairs; ++j) {
+    QuadState s;
+    s.p_w = {rng.symmetric(1), rng.symmetric(1), 3 + rng.symmetric(0.5)};
+    s.v_w = {rng.symmetric(1), rng.symmetric(1), rng.symmetric(0.5)};
+    s.q_wb = Eigen::Quaterniond(Eigen::AngleAxisd(
+        0.4, Eigen::Vector3d(rng.symmetric(1), rng.symmetric(1), rng.symmetric(1)).normalized()));
+    s.omega_b = {rng.symmetric(2), rng.symmetric(2), rng.symmetric(2)};
+    s.motor_thrust_n = Eigen::Vector4d::Constant(p.hover_thrust_n() / 4) +
+                       Eigen::Vector4d(rng.symmetric(0.3), rng.symmetric(0.3), rng.symmetric(0.3),
+                                       rng.symmetric(0.3));
+    QuadState r = s;
+    r.p_w = M * s.p_w;
+    r.v_w = M * s.v_w;
+    r.q_wb = Eigen::Quaterniond(Eigen::Matrix3d(M * s.R_wb() * M));
+    r.omega_b = axial.cwiseProduct(s.omega_b);
+    r.motor_thrust_n = s.motor_thrust_n.reverse();  // 0↔3, 1↔2
+    start[j] = s.p_w;
+    sim.reset(2 * j, p, s);
+    sim.reset(2 * j + 1, p, r);
+  }
+  Eigen::Matrix4Xd a(4, 2 * kPairs);
+  for (int k = 0; k < 100; ++k) {  // 1 s of random actions
+    for (int j = 0; j < kPairs; ++j) {
+      const Eigen::Vector4d u(p.hover_thrust_n() * (1 + rng.symmetric(0.2)), rng.symmetric(3),
+                              rng.symmetric(3), rng.symmetric(3));
+      a.col(2 * j) = u;
+      a.col(2 * j + 1) = Eigen::Vector4d(u(0), -u(1), u(2), -u(3));
+    }
+    sim.step(a);
+  }
+  for (int j = 0; j < kPairs; ++j) {
+    ASSERT_EQ(sim.status(2 * j), ExitStatus::running);
+    ASSERT_EQ(sim.status(2 * j + 1), ExitStatus::running);
+    const QuadState& s = sim.state(2 * j);
+    const QuadState& r = sim.state(2 * j + 1);
+    EXPECT_GT((s.p_w - start[j]).norm(), 0.3);  // it did fly somewhere
+    EXPECT_GT((r.omega_b - s.omega_b).norm(), 0.1);  // the pair is not trivially equal
+    EXPECT_LT((r.p_w - M * s.p_w).norm(), 1e-3) << "pair " << j;
+    EXPECT_LT((r.v_w - M * s.v_w).norm(), 1e-2) << "pair " << j;
+    EXPECT_LT((r.omega_b - axial.cwiseProduct(s.omega_b)).norm(), 1e-2) << "pair " << j;
+    EXPECT_LT((r.R_wb() - M * s.R_wb() * M).norm(), 1e-3) << "pair " << j;
+  }
+}
+
 // randomised params and states, random actions: bit-identical for 1 and 2 threads
 std::vector<QuadState> run_random_batch(int n_threads, std::uint64_t seed) {
   const QuadParams nominal = gear_fpv();
