@@ -26,7 +26,7 @@ struct AgentConfig {
   bool mirror = false;          // reflection canonicalisation of the actor (below)
 };
 
-// Reflection canonicalisation (AgentConfig::mirror, docs/symmetry.md): a column whose
+// Reflection canonicalisation (AgentConfig::mirror, docs/networks.md): a column whose
 // command scalar is negative (Roll −N, Rotate −v) is reflected through the body x-z plane
 // (y → −y) before the actor's normaliser and network see it, and the actor's mean is
 // reflected back, so π(M o) = M π(o) exactly and the network only ever meets scalars ≥ 0.
