@@ -99,6 +99,25 @@ TEST(BatchSim, FreeFallWithDragMatchesClosedForm) {
   EXPECT_LT(s.omega_b.norm(), 1e-6);
 }
 
+// a tilted, moving, turning state at 3 m with uneven motor thrusts
+QuadState random_flying_state(const QuadParams& p, Rng& rng) {
+  QuadState s;
+  s.p_w = {rng.symmetric(1), rng.symmetric(1), 3 + rng.symmetric(0.5)};
+  s.v_w = {rng.symmetric(1), rng.symmetric(1), rng.symmetric(0.5)};
+  s.q_wb = Eigen::Quaterniond(Eigen::AngleAxisd(
+      0.4, Eigen::Vector3d(rng.symmetric(1), rng.symmetric(1), rng.symmetric(1)).normalized()));
+  s.omega_b = {rng.symmetric(2), rng.symmetric(2), rng.symmetric(2)};
+  s.motor_thrust_n = Eigen::Vector4d::Constant(p.hover_thrust_n() / 4) +
+                     Eigen::Vector4d(rng.symmetric(0.3), rng.symmetric(0.3), rng.symmetric(0.3),
+                                     rng.symmetric(0.3));
+  return s;
+}
+
+Eigen::Vector4d random_action(const QuadParams& p, Rng& rng) {
+  return {p.hover_thrust_n() * (1 + rng.symmetric(0.2)), rng.symmetric(3), rng.symmetric(3),
+          rng.symmetric(3)};
+}
+
 // the same body-frame actions from a state rotated by a world yaw give the rotated trajectory
 TEST(BatchSim, ClosedLoopIsSO2Equivariant) {
   const QuadParams p = gear_fpv();
@@ -108,15 +127,7 @@ TEST(BatchSim, ClosedLoopIsSO2Equivariant) {
   std::vector<Eigen::Matrix3d> Rz(kPairs);
   std::vector<Eigen::Vector3d> start(kPairs);
   for (int j = 0; j < kPairs; ++j) {
-    QuadState s;
-    s.p_w = {rng.symmetric(1), rng.symmetric(1), 3 + rng.symmetric(0.5)};
-    s.v_w = {rng.symmetric(1), rng.symmetric(1), rng.symmetric(0.5)};
-    s.q_wb = Eigen::Quaterniond(Eigen::AngleAxisd(
-        0.4, Eigen::Vector3d(rng.symmetric(1), rng.symmetric(1), rng.symmetric(1)).normalized()));
-    s.omega_b = {rng.symmetric(2), rng.symmetric(2), rng.symmetric(2)};
-    s.motor_thrust_n = Eigen::Vector4d::Constant(p.hover_thrust_n() / 4) +
-                       Eigen::Vector4d(rng.symmetric(0.3), rng.symmetric(0.3), rng.symmetric(0.3),
-                                       rng.symmetric(0.3));
+    const QuadState s = random_flying_state(p, rng);
     const Eigen::AngleAxisd yaw(rng.uniform(-kPi, kPi), Eigen::Vector3d::UnitZ());
     Rz[j] = yaw.toRotationMatrix();
     QuadState r = s;
@@ -130,8 +141,7 @@ TEST(BatchSim, ClosedLoopIsSO2Equivariant) {
   Eigen::Matrix4Xd a(4, 2 * kPairs);
   for (int k = 0; k < 100; ++k) {  // 1 s of random actions
     for (int j = 0; j < kPairs; ++j) {
-      const Eigen::Vector4d u(p.hover_thrust_n() * (1 + rng.symmetric(0.2)), rng.symmetric(3),
-                              rng.symmetric(3), rng.symmetric(3));
+      const Eigen::Vector4d u = random_action(p, rng);
       a.col(2 * j) = u;
       a.col(2 * j + 1) = u;
     }
@@ -162,15 +172,7 @@ TEST(BatchSim, ClosedLoopIsMirrorEquivariant) {
   const Eigen::Vector3d axial(-1, 1, -1);  // how ω transforms
   std::vector<Eigen::Vector3d> start(kPairs);
   for (int j = 0; j < kPairs; ++j) {
-    QuadState s;
-    s.p_w = {rng.symmetric(1), rng.symmetric(1), 3 + rng.symmetric(0.5)};
-    s.v_w = {rng.symmetric(1), rng.symmetric(1), rng.symmetric(0.5)};
-    s.q_wb = Eigen::Quaterniond(Eigen::AngleAxisd(
-        0.4, Eigen::Vector3d(rng.symmetric(1), rng.symmetric(1), rng.symmetric(1)).normalized()));
-    s.omega_b = {rng.symmetric(2), rng.symmetric(2), rng.symmetric(2)};
-    s.motor_thrust_n = Eigen::Vector4d::Constant(p.hover_thrust_n() / 4) +
-                       Eigen::Vector4d(rng.symmetric(0.3), rng.symmetric(0.3), rng.symmetric(0.3),
-                                       rng.symmetric(0.3));
+    const QuadState s = random_flying_state(p, rng);
     QuadState r = s;
     r.p_w = M * s.p_w;
     r.v_w = M * s.v_w;
@@ -184,8 +186,7 @@ TEST(BatchSim, ClosedLoopIsMirrorEquivariant) {
   Eigen::Matrix4Xd a(4, 2 * kPairs);
   for (int k = 0; k < 100; ++k) {  // 1 s of random actions
     for (int j = 0; j < kPairs; ++j) {
-      const Eigen::Vector4d u(p.hover_thrust_n() * (1 + rng.symmetric(0.2)), rng.symmetric(3),
-                              rng.symmetric(3), rng.symmetric(3));
+      const Eigen::Vector4d u = random_action(p, rng);
       a.col(2 * j) = u;
       a.col(2 * j + 1) = Eigen::Vector4d(u(0), -u(1), u(2), -u(3));
     }
