@@ -22,13 +22,19 @@ void check_shape(const char* where, const char* what, Eigen::Index rows, Eigen::
                                 std::to_string(want_cols));
 }
 
-// the columns to reflect (scalar < 0) and their reflected copy; false when none is
+// the columns to reflect (Roll or Rotate with a scalar < 0: the tasks whose scalar changes
+// sign under the reflection) and their reflected copy; false when there is none
 bool canonicalize(const Eigen::Ref<const Eigen::MatrixXf>& actor_obs, Mat<float>& out,
                   std::vector<char>& flip) {
   const Eigen::Index B = actor_obs.cols();
   flip.assign(static_cast<size_t>(B), 0);
   bool any = false;
-  for (Eigen::Index b = 0; b < B; ++b) any |= (flip[b] = actor_obs(obs::kCmdScalar, b) < 0.0f);
+  const int roll = obs::kCmd + static_cast<int>(harness::Task::roll);
+  const int rotate = obs::kCmd + static_cast<int>(harness::Task::rotate);
+  for (Eigen::Index b = 0; b < B; ++b) {
+    const bool odd_task = actor_obs(roll, b) > 0.5f || actor_obs(rotate, b) > 0.5f;
+    any |= (flip[b] = odd_task && actor_obs(obs::kCmdScalar, b) < 0.0f);
+  }
   if (!any) return false;
   out = actor_obs;
   const Eigen::VectorXf& m = mirror_actor_signs();

@@ -26,10 +26,11 @@ struct AgentConfig {
   bool mirror = false;          // reflection canonicalisation of the actor (below)
 };
 
-// Reflection canonicalisation (AgentConfig::mirror, docs/networks.md): a column whose
-// command scalar is negative (Roll −N, Rotate −v) is reflected through the body x-z plane
+// Reflection canonicalisation (AgentConfig::mirror, docs/networks.md): a Roll or Rotate
+// column whose command scalar is negative (−N, −v) is reflected through the body x-z plane
 // (y → −y) before the actor's normaliser and network see it, and the actor's mean is
-// reflected back, so π(M o) = M π(o) exactly and the network only ever meets scalars ≥ 0.
+// reflected back, so π(M o) = M π(o) exactly for scalars ≠ 0 and the network only meets
+// scalars ≥ 0 (at a Roll's n = 0 the two sides join without a constraint: docs/networks.md).
 // The critic sees the raw observation. On the actor observation M flips the y part of
 // p_rel and v_rel, the x and z parts of ω_rel, R_rel(i,j) by s_i s_j with s = (1, −1, 1),
 // ω_x and ω_z of the previous action, and the scalar; on the action, ω_x and ω_z.

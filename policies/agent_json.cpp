@@ -23,7 +23,9 @@ using nlohmann::json;
 namespace {
 
 constexpr char kMagic[8] = {'G', 'E', 'A', 'R', 'A', 'G', 'N', 'T'};
-constexpr int kFormatVersion = 1;
+// 1: no reflection; 2: the file has AgentConfig::mirror on (a build that reads only 1
+// must refuse it rather than fly it without the reflection)
+constexpr int kFormatVersion = 2;
 
 std::uint64_t fnv1a(const std::string& bytes) {
   std::uint64_t h = 1469598103934665603ull;
@@ -71,7 +73,7 @@ void AgentImpl::save(const std::string& path) const {
   to_json(config, config_);
   const json header = {
       {"format", "gear-agent"},
-      {"format_version", kFormatVersion},
+      {"format_version", config_.mirror ? kFormatVersion : 1},
       {"variant", spec_.name},
       {"config", config},
       {"layout",
@@ -144,8 +146,8 @@ std::unique_ptr<Agent> load_agent(const std::string& path) {
   try {
     if (h.at("format") != "gear-agent") fail(path, "field 'format' is not \"gear-agent\"");
     const int version = h.at("format_version").get<int>();
-    if (version != kFormatVersion)
-      fail(path, "field 'format_version' is " + std::to_string(version) + ", this build reads " +
+    if (version < 1 || version > kFormatVersion)
+      fail(path, "field 'format_version' is " + std::to_string(version) + ", this build reads 1 to " +
                      std::to_string(kFormatVersion));
     const std::string variant = h.at("variant").get<std::string>();
     const VariantSpec* spec = nullptr;
@@ -171,7 +173,9 @@ std::unique_ptr<Agent> load_agent(const std::string& path) {
     cfg.layers = c.at("layers").get<int>();
     cfg.film_hidden = c.at("film_hidden").get<int>();
     cfg.init_log_std = c.at("init_log_std").get<double>();
-    cfg.mirror = c.value("mirror", false);  // files before the option have none
+    // version 2 files have the key; version 1 files have it when written by 1860c06..this
+    // format (the shipped fine-tunes), and none before
+    cfg.mirror = version >= 2 ? c.at("mirror").get<bool>() : c.value("mirror", false);
     std::unique_ptr<AgentImpl> a;
     try {
       a = std::make_unique<AgentImpl>(*spec, cfg);

@@ -95,8 +95,8 @@ TEST(AgentJson, SaveLoadIsBitIdenticalForEveryVariant) {
   }
 }
 
-// the reflection flag travels with the file; a file written before the option has none
-// and loads with it off
+// the reflection flag travels with the file (format version 2 when on); a file written
+// before the option has none and loads with it off
 TEST(AgentJson, MirrorFlagRoundTripsAndDefaultsToOff) {
   Eigen::MatrixXf ao, co;
   Eigen::VectorXi task;
@@ -105,6 +105,17 @@ TEST(AgentJson, MirrorFlagRoundTripsAndDefaultsToOff) {
   const std::string path = tmp_path("mirror");
   a->save(path);
   EXPECT_TRUE(load_agent(path)->config().mirror);
+  const auto header_of = [&] {
+    std::ifstream in(path, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    return bytes.substr(0, 4096);
+  };
+  // a build that reads only version 1 refuses the file instead of flying it unreflected
+  EXPECT_NE(header_of().find("\"format_version\":2"), std::string::npos);
+  a->set_mirror(false);
+  a->save(path);
+  EXPECT_NE(header_of().find("\"format_version\":1"), std::string::npos);
+  EXPECT_FALSE(load_agent(path)->config().mirror);
   std::remove(path.c_str());
   // written before the option existed
   auto b = load_agent(std::string(GEAR_SOURCE_DIR) + "/policies/emlp-multihead-film/base/policy");

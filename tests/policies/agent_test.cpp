@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "harness/observation.h"
+#include "harness/task.h"
 #include "policies/agent_impl.h"
 
 namespace gear::policies {
@@ -266,10 +267,14 @@ TEST(Agent, InvariantActionsThroughTheNormalizerInFloat) {
 
 // --- reflection canonicalisation (AgentConfig::mirror) ---
 
-// a batch whose command scalars take both signs, and its reflection M·o column by column
+// a Roll / Rotate batch whose command scalars take both signs
 Batch signed_batch(int B, std::uint64_t seed) {
   Batch b = make_batch(B, seed);
-  for (int j = 0; j < B; ++j) b.actor(obs::kCmdScalar, j) = (j % 2 ? 1.f : -1.f) * (0.5f + 0.1f * j);
+  for (int j = 0; j < B; ++j) {
+    b.task(j) = (j / 2) % 2 ? 3 : 2;  // roll, roll, rotate, rotate, ...
+    for (int k = 0; k < 4; ++k) b.actor(obs::kCmd + k, j) = k == b.task(j) ? 1.f : 0.f;
+    b.actor(obs::kCmdScalar, j) = (j % 2 ? 1.f : -1.f) * (0.5f + 0.1f * j);
+  }
   b.critic.topRows(obs::kActorDim) = b.actor;
   return b;
 }
@@ -322,6 +327,16 @@ TEST(AgentMirror, ActorIsReflectionEquivariant) {
     impl.act_mean(pos, off);
     impl.set_mirror(true);
     impl.act_mean(pos, on);
+    EXPECT_EQ(off, on);
+    // Hover and Flip are never reflected, whatever their scalar's sign (Flip's rate is
+    // even under the reflection)
+    Eigen::MatrixXf even = b.actor;
+    for (int j = 0; j < 8; ++j)
+      for (int k = 0; k < 4; ++k) even(obs::kCmd + k, j) = k == j % 2 ? 1.f : 0.f;
+    impl.set_mirror(false);
+    impl.act_mean(even, off);
+    impl.set_mirror(true);
+    impl.act_mean(even, on);
     EXPECT_EQ(off, on);
   }
 }
@@ -385,6 +400,63 @@ TEST(AgentMirror, NormalizerSeesTheCanonicalObservation) {
   a->update_normalizer(b.actor, b.critic);
   const auto& impl = dynamic_cast<const AgentImpl&>(*a);
   EXPECT_GT(impl.actor_normalizer().mean()(obs::kCmdScalar), 0.0);
+}
+
+
+// the sign vectors against the real observation: a state and the state reflected through
+// the world x-z plane (which holds the anchor), with the maneuver plane's yaw and Roll's /
+// Rotate's scalar negated, give actor observations related by mirror_actor_signs() (Flip's
+// rate is even: its scalar stays) and the same reward
+TEST(AgentMirror, SignsMatchTheTasksObservations) {
+  const Eigen::Matrix3d M = Eigen::Vector3d(1, -1, 1).asDiagonal();
+  const Eigen::Vector3d axial(-1, 1, -1);
+  const auto mirrored = [&](const physics::QuadState& s) {
+    physics::QuadState r = s;
+    r.p_w = M * s.p_w;
+    r.v_w = M * s.v_w;
+    r.q_wb = Eigen::Quaterniond(Eigen::Matrix3d(M * s.R_wb() * M));
+    r.omega_b = axial.cwiseProduct(s.omega_b);
+    return r;
+  };
+  const Eigen::VectorXf& m = mirror_actor_signs();
+  const Eigen::Vector4d a(0.1, 0.2, -0.3, 0.4);
+  const Eigen::Vector4d a_r = (a.array() * mirror_action_signs().cast<double>().array()).matrix();
+  Rng rng(21);
+  for (harness::Task task : harness::kAllTasks) {
+    SCOPED_TRACE(std::string(harness::to_string(task)));
+    const bool odd = task == harness::Task::roll || task == harness::Task::rotate;
+    const double scalar = task == harness::Task::hover ? 0.0 : (task == harness::Task::flip ? 5.0 : 2.0);
+    harness::TaskGeometry geo;
+    geo.anchor_w = {0.7, 0.0, 3.0};  // on the mirror plane
+    geo.psi_w = 0.4;
+    harness::TaskGeometry geo_r = geo;
+    geo_r.psi_w = -geo.psi_w;
+    physics::QuadState s;
+    s.p_w = geo.anchor_w + Eigen::Vector3d(0.3, 0.5, -0.2);
+    if (task == harness::Task::rotate) s.p_w = geo.anchor_w + Eigen::Vector3d(0.4, 1.1, 0.1);
+    s.q_wb = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.2, 0.5, 1).normalized()));
+    physics::QuadState s1 = s;  // one step later: moved, rolled and pitched a little
+    s1.p_w += Eigen::Vector3d(0.05, 0.08, 0.02);
+    s1.v_w = {0.6, -0.9, 0.3};
+    s1.q_wb = s.q_wb * Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 0.3, 0).normalized()));
+    s1.omega_b = {3.0, -1.5, 0.7};
+    harness::TaskTracker t, t_r;
+    const harness::TaskParams params;
+    t.begin({task, scalar}, geo, params, s);
+    t_r.begin({task, odd ? -scalar : scalar}, geo_r, params, mirrored(s));
+    t.update(s1);
+    t_r.update(mirrored(s1));
+    const harness::RelativeState rel = harness::relative_state(s1, t.reference(s1));
+    const harness::RelativeState rel_r = harness::relative_state(mirrored(s1), t_r.reference(mirrored(s1)));
+    Eigen::VectorXf o(obs::kActorDim), o_r(obs::kActorDim);
+    harness::write_actor_obs(rel, a, task, t.obs_scalar(), o.data());
+    harness::write_actor_obs(rel_r, a_r, task, t_r.obs_scalar(), o_r.data());
+    Eigen::VectorXf want = (o.array() * m.array()).matrix();
+    if (!odd) want(obs::kCmdScalar) = o(obs::kCmdScalar);
+    EXPECT_LT((o_r - want).cwiseAbs().maxCoeff(), 1e-5f) << "o   " << o.transpose() << "\no_r " << o_r.transpose();
+    EXPECT_GT((o_r - o).cwiseAbs().maxCoeff(), 0.05f);  // the reflection changed something
+    EXPECT_NEAR(t_r.reward(mirrored(s1), rel_r).total(), t.reward(s1, rel).total(), 1e-9);
+  }
 }
 
 }  // namespace
