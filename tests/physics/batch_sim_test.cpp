@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <vector>
 
 #include "physics/randomization.h"
@@ -118,6 +119,22 @@ Eigen::Vector4d random_action(const QuadParams& p, Rng& rng) {
           rng.symmetric(3)};
 }
 
+// 1 s of random actions: env 2j gets u, its partner 2j + 1 gets partner(u); every env
+// must still be flying at the end
+void fly_pairs(BatchSim& sim, const QuadParams& p, Rng& rng,
+               const std::function<Eigen::Vector4d(const Eigen::Vector4d&)>& partner) {
+  Eigen::Matrix4Xd a(4, sim.size());
+  for (int k = 0; k < 100; ++k) {
+    for (int j = 0; 2 * j + 1 < sim.size(); ++j) {
+      const Eigen::Vector4d u = random_action(p, rng);
+      a.col(2 * j) = u;
+      a.col(2 * j + 1) = partner(u);
+    }
+    sim.step(a);
+  }
+  for (int i = 0; i < sim.size(); ++i) ASSERT_EQ(sim.status(i), ExitStatus::running) << "env " << i;
+}
+
 // the same body-frame actions from a state rotated by a world yaw give the rotated trajectory
 TEST(BatchSim, ClosedLoopIsSO2Equivariant) {
   const QuadParams p = gear_fpv();
@@ -138,18 +155,8 @@ TEST(BatchSim, ClosedLoopIsSO2Equivariant) {
     sim.reset(2 * j, p, s);
     sim.reset(2 * j + 1, p, r);
   }
-  Eigen::Matrix4Xd a(4, 2 * kPairs);
-  for (int k = 0; k < 100; ++k) {  // 1 s of random actions
-    for (int j = 0; j < kPairs; ++j) {
-      const Eigen::Vector4d u = random_action(p, rng);
-      a.col(2 * j) = u;
-      a.col(2 * j + 1) = u;
-    }
-    sim.step(a);
-  }
+  fly_pairs(sim, p, rng, [](const Eigen::Vector4d& u) { return u; });
   for (int j = 0; j < kPairs; ++j) {
-    ASSERT_EQ(sim.status(2 * j), ExitStatus::running);
-    ASSERT_EQ(sim.status(2 * j + 1), ExitStatus::running);
     const QuadState& s = sim.state(2 * j);
     const QuadState& r = sim.state(2 * j + 1);
     EXPECT_GT((s.p_w - start[j]).norm(), 0.3);  // it did fly somewhere
@@ -183,18 +190,10 @@ TEST(BatchSim, ClosedLoopIsMirrorEquivariant) {
     sim.reset(2 * j, p, s);
     sim.reset(2 * j + 1, p, r);
   }
-  Eigen::Matrix4Xd a(4, 2 * kPairs);
-  for (int k = 0; k < 100; ++k) {  // 1 s of random actions
-    for (int j = 0; j < kPairs; ++j) {
-      const Eigen::Vector4d u = random_action(p, rng);
-      a.col(2 * j) = u;
-      a.col(2 * j + 1) = Eigen::Vector4d(u(0), -u(1), u(2), -u(3));
-    }
-    sim.step(a);
-  }
+  fly_pairs(sim, p, rng, [](const Eigen::Vector4d& u) {
+    return Eigen::Vector4d(u(0), -u(1), u(2), -u(3));
+  });
   for (int j = 0; j < kPairs; ++j) {
-    ASSERT_EQ(sim.status(2 * j), ExitStatus::running);
-    ASSERT_EQ(sim.status(2 * j + 1), ExitStatus::running);
     const QuadState& s = sim.state(2 * j);
     const QuadState& r = sim.state(2 * j + 1);
     EXPECT_GT((s.p_w - start[j]).norm(), 0.3);  // it did fly somewhere
