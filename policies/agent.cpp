@@ -22,28 +22,34 @@ void check_shape(const char* where, const char* what, Eigen::Index rows, Eigen::
                                 std::to_string(want_cols));
 }
 
-// the columns to reflect (Roll or Rotate with a scalar < 0: the tasks whose scalar changes
-// sign under the reflection) and their reflected copy; false when there is none
-bool canonicalize(const Eigen::Ref<const Eigen::MatrixXf>& actor_obs, Mat<float>& out,
-                  std::vector<char>& flip) {
+// what the actor's normaliser and network see (AgentConfig::mirror): actor_obs itself, or
+// a copy in scratch whose Roll / Rotate columns with a scalar < 0 (the tasks whose scalar
+// changes sign under the reflection) are reflected. flip marks those columns and is left
+// empty when none is, so the mirror-off path does no extra work.
+Eigen::Ref<const Eigen::MatrixXf> canonical(bool mirror, const Eigen::Ref<const Eigen::MatrixXf>& actor_obs,
+                                            Mat<float>& scratch, std::vector<char>& flip) {
+  flip.clear();
+  if (!mirror) return actor_obs;
   const Eigen::Index B = actor_obs.cols();
-  flip.assign(static_cast<size_t>(B), 0);
-  bool any = false;
   const int roll = obs::kCmd + static_cast<int>(harness::Task::roll);
   const int rotate = obs::kCmd + static_cast<int>(harness::Task::rotate);
   for (Eigen::Index b = 0; b < B; ++b) {
     const bool odd_task = actor_obs(roll, b) > 0.5f || actor_obs(rotate, b) > 0.5f;
-    any |= (flip[b] = odd_task && actor_obs(obs::kCmdScalar, b) < 0.0f);
+    if (!(odd_task && actor_obs(obs::kCmdScalar, b) < 0.0f)) continue;
+    if (flip.empty()) {
+      flip.assign(static_cast<size_t>(B), 0);
+      scratch = actor_obs;
+    }
+    flip[b] = 1;
+    scratch.col(b).array() *= mirror_actor_signs().array();
   }
-  if (!any) return false;
-  out = actor_obs;
-  const Eigen::VectorXf& m = mirror_actor_signs();
-  for (Eigen::Index b = 0; b < B; ++b)
-    if (flip[b]) out.col(b).array() *= m.array();
-  return true;
+  if (flip.empty()) return actor_obs;
+  return scratch;
 }
 
+// reflects the action-space columns that canonical() reflected (none when flip is empty)
 void reflect_columns(const std::vector<char>& flip, Eigen::Ref<Eigen::MatrixXf> action) {
+  if (flip.empty()) return;
   const Eigen::VectorXf& m = mirror_action_signs();
   for (Eigen::Index b = 0; b < action.cols(); ++b)
     if (flip[b]) action.col(b).array() *= m.array();
@@ -161,13 +167,9 @@ void AgentImpl::act_mean(const Eigen::Ref<const Eigen::MatrixXf>& actor_obs,
               actor_obs.cols());
   auto c = acquire();
   task_from_actor_obs(actor_obs, c->task);
-  const bool flipped = config_.mirror && canonicalize(actor_obs, c->raw, c->flip);
-  if (flipped)
-    actor_norm_.apply(c->raw, c->in);
-  else
-    actor_norm_.apply(actor_obs, c->in);
+  actor_norm_.apply(canonical(config_.mirror, actor_obs, c->raw, c->flip), c->in);
   nets_->actor->forward(theta_.data() + actor_offset(), c->in, c->task, *c->actor, mean);
-  if (flipped) reflect_columns(c->flip, mean);
+  reflect_columns(c->flip, mean);
   release(std::move(c));
 }
 
@@ -237,12 +239,7 @@ void AgentImpl::forward_train(Workspace& w, const Eigen::Ref<const Eigen::Matrix
   check_shape("Agent::forward_train", "critic_obs", critic_obs.rows(), critic_obs.cols(),
               obs::kCriticDim, B);
   check_shape("Agent::forward_train", "task", task.size(), 1, B, 1);
-  if (config_.mirror && canonicalize(actor_obs, ws.actor_raw, ws.flip))
-    actor_norm_.apply(ws.actor_raw, ws.actor_in);
-  else {
-    ws.flip.assign(static_cast<size_t>(B), 0);
-    actor_norm_.apply(actor_obs, ws.actor_in);
-  }
+  actor_norm_.apply(canonical(config_.mirror, actor_obs, ws.actor_raw, ws.flip), ws.actor_in);
   critic_norm_.apply(critic_obs, ws.critic_in);
   task_from_actor_obs(actor_obs, ws.actor_task);
   ws.critic_task = task;
@@ -268,9 +265,13 @@ void AgentImpl::backward_train(Workspace& w, const Eigen::Ref<const Eigen::Matri
   check_shape("Agent::backward_train", "d_log_std", d_log_std.size(), 1, obs::kActionDim, 1);
   if (ws.grad.size() != theta_.size()) ws.grad.setZero(theta_.size());
   // the mean is M·net(M o) on reflected columns, so d/d net = M · d/d mean
-  ws.d_mean = d_mean;
-  reflect_columns(ws.flip, ws.d_mean);
-  nets_->actor->backward(theta_.data() + actor_offset(), ws.d_mean, *ws.actor_cache,
+  if (!ws.flip.empty()) {
+    ws.d_mean = d_mean;
+    reflect_columns(ws.flip, ws.d_mean);
+  }
+  const Eigen::Ref<const Eigen::MatrixXf> d_net(
+      ws.flip.empty() ? d_mean : Eigen::Ref<const Eigen::MatrixXf>(ws.d_mean));
+  nets_->actor->backward(theta_.data() + actor_offset(), d_net, *ws.actor_cache,
                          ws.grad.data() + actor_offset(), nullptr);
   Eigen::Map<const Mat<float>> dv(d_value.data(), 1, B);
   nets_->critic->backward(theta_.data() + critic_offset(), dv, *ws.critic_cache,
@@ -303,12 +304,9 @@ void AgentImpl::update_normalizer(const Eigen::Ref<const Eigen::MatrixXf>& actor
               obs::kActorDim, actor_obs.cols());
   check_shape("Agent::update_normalizer", "critic_obs", critic_obs.rows(), critic_obs.cols(),
               obs::kCriticDim, critic_obs.cols());
-  Mat<float> canonical;
+  Mat<float> scratch;
   std::vector<char> flip;
-  if (config_.mirror && canonicalize(actor_obs, canonical, flip))
-    actor_norm_.update(canonical);  // the statistics of what the network sees
-  else
-    actor_norm_.update(actor_obs);
+  actor_norm_.update(canonical(config_.mirror, actor_obs, scratch, flip));  // what the network sees
   critic_norm_.update(critic_obs);
 }
 
