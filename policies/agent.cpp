@@ -56,7 +56,7 @@ void reflect_columns(const std::vector<char>& flip, Eigen::Ref<Eigen::MatrixXf> 
 }
 
 struct TrainWorkspace final : Agent::Workspace {
-  Mat<float> actor_raw, actor_in, critic_in, value_row, d_mean;
+  Mat<float> actor_reflected, actor_in, critic_in, value_row, d_mean;
   std::vector<char> flip;  // columns reflected by the canonicalisation
   Eigen::VectorXi actor_task, critic_task;
   std::unique_ptr<Network<float>::Cache> actor_cache, critic_cache;
@@ -95,7 +95,7 @@ const Eigen::VectorXf& mirror_action_signs() {
 }
 
 struct AgentImpl::InferCache {
-  Mat<float> raw, in, out;
+  Mat<float> reflected, in, out;
   std::vector<char> flip;
   Eigen::VectorXi task;
   std::unique_ptr<Network<float>::Cache> actor, critic;
@@ -167,7 +167,7 @@ void AgentImpl::act_mean(const Eigen::Ref<const Eigen::MatrixXf>& actor_obs,
               actor_obs.cols());
   auto c = acquire();
   task_from_actor_obs(actor_obs, c->task);
-  actor_norm_.apply(canonical(config_.mirror, actor_obs, c->raw, c->flip), c->in);
+  actor_norm_.apply(canonical(config_.mirror, actor_obs, c->reflected, c->flip), c->in);
   nets_->actor->forward(theta_.data() + actor_offset(), c->in, c->task, *c->actor, mean);
   reflect_columns(c->flip, mean);
   release(std::move(c));
@@ -239,7 +239,7 @@ void AgentImpl::forward_train(Workspace& w, const Eigen::Ref<const Eigen::Matrix
   check_shape("Agent::forward_train", "critic_obs", critic_obs.rows(), critic_obs.cols(),
               obs::kCriticDim, B);
   check_shape("Agent::forward_train", "task", task.size(), 1, B, 1);
-  actor_norm_.apply(canonical(config_.mirror, actor_obs, ws.actor_raw, ws.flip), ws.actor_in);
+  actor_norm_.apply(canonical(config_.mirror, actor_obs, ws.actor_reflected, ws.flip), ws.actor_in);
   critic_norm_.apply(critic_obs, ws.critic_in);
   task_from_actor_obs(actor_obs, ws.actor_task);
   ws.critic_task = task;

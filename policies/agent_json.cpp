@@ -173,8 +173,8 @@ std::unique_ptr<Agent> load_agent(const std::string& path) {
     cfg.layers = c.at("layers").get<int>();
     cfg.film_hidden = c.at("film_hidden").get<int>();
     cfg.init_log_std = c.at("init_log_std").get<double>();
-    // version 2 files have the key; version 1 files have it when written by 1860c06..this
-    // format (the shipped fine-tunes), and none before
+    // version 2 files have the key; version 1 files written between 1860c06 and f123b5a
+    // (the mirror_h10 fine-tunes of docs/training.md) have it too, older ones none
     cfg.mirror = version >= 2 ? c.at("mirror").get<bool>() : c.value("mirror", false);
     std::unique_ptr<AgentImpl> a;
     try {
