@@ -6,6 +6,7 @@ namespace gear::cli {
 
 void add_bench_physics(CLI::App& bench);  // gear bench physics
 void add_bench_nn(CLI::App& bench);       // gear bench nn
+void add_bench_train(CLI::App& bench);    // gear bench train
 void add_eval(CLI::App& app);             // gear eval
 void add_variants(CLI::App& app);         // gear variants
 void add_train(CLI::App& app);            // gear train

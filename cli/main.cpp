@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   bench->require_subcommand(1);
   gear::cli::add_bench_physics(*bench);
   gear::cli::add_bench_nn(*bench);
+  gear::cli::add_bench_train(*bench);
   gear::cli::add_eval(app);
   gear::cli::add_variants(app);
   gear::cli::add_train(app);

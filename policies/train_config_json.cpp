@@ -262,7 +262,8 @@ const char* schedule_name(LrSchedule s) {
 
 }  // namespace
 
-TrainConfig train_config_from_json_text(const std::string& text, const std::string& source) {
+TrainConfig train_config_from_json_text(const std::string& text, const std::string& source,
+                                        const std::string& key_prefix) {
   json j;
   try {
     j = json::parse(text);
@@ -270,18 +271,18 @@ TrainConfig train_config_from_json_text(const std::string& text, const std::stri
     throw TrainConfigError(source + ": not valid JSON: " + e.what());
   }
   TrainConfig c;
-  Obj root(j, "", source);
+  Obj root(j, key_prefix, source);
   read(root, c);
   root.finish();
   try {
     c.tasks.nominal = physics::preset(c.preset);
   } catch (const std::exception& e) {
-    throw TrainConfigError(source + ": tasks.preset: " + e.what());
+    throw TrainConfigError(source + ": " + (key_prefix.empty() ? "" : key_prefix + ".") + "tasks.preset: " + e.what());
   }
   try {
     validate(c);
   } catch (const TrainConfigError& e) {
-    throw TrainConfigError(source + ": " + e.what());
+    throw TrainConfigError(source + ": " + (key_prefix.empty() ? "" : key_prefix + ".") + e.what());
   }
   return c;
 }

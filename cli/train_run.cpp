@@ -1,0 +1,496 @@
+// Running a training recipe into a run directory (cli/train_run.h): one stage as a plain
+// run, or the stages of a recipe one after the other, each resumable.
+#include "cli/train_run.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "cli/commands.h"
+#include "harness/sha256.h"
+#include "policies/agent.h"
+#include "policies/train_config.h"
+#include "policies/train_recipe.h"
+#include "policies/trainer.h"
+#include "reports/training_curves.h"
+
+namespace gear::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using policies::TrainConfig;
+using policies::Trainer;
+using policies::TrainLogRow;
+
+std::string fmt_duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "--";
+  const long long t = static_cast<long long>(s + 0.5);
+  char buf[32];
+  if (t >= 3600) std::snprintf(buf, sizeof buf, "%lldh%02lldm", t / 3600, (t / 60) % 60);
+  else std::snprintf(buf, sizeof buf, "%lldm%02llds", t / 60, t % 60);
+  return buf;
+}
+
+std::string fmt_count(double x) {
+  char buf[32];
+  if (x >= 1e9) std::snprintf(buf, sizeof buf, "%.2fG", x / 1e9);
+  else if (x >= 1e6) std::snprintf(buf, sizeof buf, "%.2fM", x / 1e6);
+  else if (x >= 1e3) std::snprintf(buf, sizeof buf, "%.1fk", x / 1e3);
+  else std::snprintf(buf, sizeof buf, "%.0f", x);
+  return buf;
+}
+
+// per-task "hover 12.3/45%" for the tasks being trained
+std::string task_summary(const TrainLogRow& r, const TrainConfig& c) {
+  std::string s;
+  for (harness::Task t : harness::kAllTasks) {
+    const int k = static_cast<int>(t);
+    if (c.tasks.weight[k] <= 0) continue;
+    char buf[64];
+    if (r.episodes[k] > 0) {
+      std::snprintf(buf, sizeof buf, " %s %.1f/%.0f%%", std::string(harness::to_string(t)).c_str(), r.ret[k],
+                    100.0 * r.success[k]);
+    } else {
+      std::snprintf(buf, sizeof buf, " %s -", std::string(harness::to_string(t)).c_str());
+    }
+    s += buf;
+  }
+  return s;
+}
+
+class Progress {
+ public:
+  Progress(const Trainer& t, std::string label)
+      : trainer_(t), label_(std::move(label)), tty_(isatty(STDERR_FILENO) == 1) {}
+  void row(const TrainLogRow& r, double session_s, std::int64_t session_steps) {
+    const TrainConfig& c = trainer_.config();
+    const double frac = std::min(1.0, double(r.steps) / double(c.total_steps));
+    const double rate = session_steps > 0 ? double(session_steps) / session_s : 0.0;
+    const double eta = rate > 0 ? double(c.total_steps - r.steps) / rate : NAN;
+    char head[160];
+    std::snprintf(head, sizeof head, "%3.0f%% %s/%s steps  %s sps  %s elapsed  ETA %s  lr %.2g  kl %.4f", 100 * frac,
+                  fmt_count(double(r.steps)).c_str(), fmt_count(double(c.total_steps)).c_str(),
+                  fmt_count(r.sps).c_str(), fmt_duration(r.wall_s).c_str(), fmt_duration(eta).c_str(), r.lr, r.kl);
+    const std::string tasks = task_summary(r, c);
+    if (tty_) {
+      const int width = 24, fill = static_cast<int>(frac * width + 0.5);
+      std::string bar = "[" + std::string(fill, '#') + std::string(width - fill, '-') + "] ";
+      std::cerr << "\r\033[2K" << label_ << bar << head << " |" << tasks << std::flush;
+    } else {
+      std::cerr << "train: " << label_ << "it " << r.iteration << " " << head << " |" << tasks << "\n";
+    }
+  }
+  void finish() {
+    if (tty_) std::cerr << "\n";
+  }
+
+ private:
+  const Trainer& trainer_;
+  std::string label_;
+  bool tty_;
+};
+
+void write_text(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + p.string());
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw std::runtime_error(p.string() + ": cannot open");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+json read_json(const fs::path& p) {
+  try {
+    return json::parse(read_text(p));
+  } catch (const json::parse_error& e) {
+    throw std::runtime_error(p.string() + ": not valid JSON: " + e.what());
+  }
+}
+
+// where a stage sits in the whole run: added to its log's iteration, steps and wall_s
+struct Offset {
+  std::int64_t iteration = 0, steps = 0;
+  double wall_s = 0;
+};
+
+// called after every log row with the row already offset to the whole run
+using RowHook = std::function<void(const Trainer&, const TrainLogRow&)>;
+
+json run_record(const std::string& variant, const TrainConfig& c, const std::string& config_file,
+                const std::string& init) {
+  json j;
+  j["variant"] = variant;
+  j["seed"] = c.seed;
+  j["threads"] = c.threads;
+  j["git_rev"] = git_rev();
+  j["config_file"] = config_file;
+  json tasks = json::array();
+  for (harness::Task t : harness::kAllTasks)
+    if (c.tasks.weight[static_cast<int>(t)] > 0) tasks.push_back(std::string(harness::to_string(t)));
+  j["tasks"] = tasks;
+  j["train_config"] = json::parse(policies::train_config_to_json_text(c));
+  j["resumed"] = json::array();
+  if (!init.empty()) j["init"] = {{"policy", init}, {"sha256", harness::sha256_file(init)}};
+  return j;
+}
+
+// the agent a fresh run starts from: new weights, or a policy's (fine-tuning)
+std::unique_ptr<policies::Agent> initial_agent(const std::string& variant, const TrainConfig& cfg,
+                                               const std::string& init, const std::string& config_file) {
+  if (init.empty()) return policies::make_agent(variant, cfg.agent, cfg.seed);
+  // weights, normaliser and Adam state from the policy; the trainer's value statistics,
+  // counters and curriculum start afresh from the config
+  auto agent = policies::load_agent(init, variant);
+  const policies::AgentConfig& have = agent->config();
+  if (have.hidden != cfg.agent.hidden || have.layers != cfg.agent.layers ||
+      have.film_hidden != cfg.agent.film_hidden) {
+    throw std::runtime_error(init + ": field 'config' (hidden " + std::to_string(have.hidden) + ", layers " +
+                             std::to_string(have.layers) + ", film_hidden " + std::to_string(have.film_hidden) +
+                             ") differs from the training config's agent (" + config_file + ")");
+  }
+  agent->set_mirror(cfg.agent.mirror);  // behaviour, not shape: the config decides
+  return agent;
+}
+
+// a fresh run in dir; the agent is built before anything is written
+std::unique_ptr<Trainer> start_run(const std::string& variant, const TrainConfig& cfg, const std::string& init,
+                                   const std::string& config_file, const fs::path& dir, json extra = {}) {
+  auto trainer = std::make_unique<Trainer>(cfg, initial_agent(variant, cfg, init, config_file));
+  fs::create_directories(dir);
+  json record = run_record(variant, cfg, config_file, init);
+  if (extra.is_object()) record.update(extra);
+  write_text(dir / "config.json", record.dump(2) + "\n");
+  write_text(dir / "train_log.csv", policies::train_log_header() + "\n");
+  return trainer;
+}
+
+// continue the run in dir from its checkpoint; rewrites its log up to the checkpoint
+std::unique_ptr<Trainer> resume_run(const fs::path& dir, long long steps, int threads, std::string& variant) {
+  const fs::path config_path = dir / "config.json", ckpt = dir / "checkpoint";
+  if (!fs::exists(ckpt / "trainer.json")) throw std::runtime_error(ckpt.string() + ": no checkpoint to resume from");
+  json record = read_json(config_path);
+  const std::string saved_variant = record.at("variant").get<std::string>();
+  if (!variant.empty() && variant != saved_variant) {
+    throw std::runtime_error("--variant " + variant + " differs from the run's " + saved_variant + " (" +
+                             config_path.string() + ")");
+  }
+  variant = saved_variant;
+  TrainConfig cfg = policies::train_config_from_json_text(record.at("train_config").dump(), config_path.string());
+  if (threads > 0 && threads != cfg.threads) {
+    throw std::runtime_error("--threads " + std::to_string(threads) + " differs from the run's " +
+                             std::to_string(cfg.threads) + ": rows would not match the uninterrupted run");
+  }
+  if (steps > 0) cfg.total_steps = steps;
+  auto trainer = Trainer::resume(cfg, ckpt.string());
+  // the log is rewritten from the checkpoint: rows after it are redone identically
+  std::string csv = policies::train_log_header() + "\n";
+  for (const TrainLogRow& r : trainer->log()) csv += policies::format_train_log_row(r) + "\n";
+  write_text(dir / "train_log.csv", csv);
+  record["train_config"]["total_steps"] = cfg.total_steps;
+  record["resumed"].push_back({{"iteration", trainer->iteration()}, {"git_rev", git_rev()}});
+  write_text(config_path, record.dump(2) + "\n");
+  std::cerr << "train: resumed " << dir.string() << " at iteration " << trainer->iteration() << "\n";
+  return trainer;
+}
+
+// iterate to the end, checkpointing at segment starts; then the policy and its curves
+void train_to_end(Trainer& trainer, const fs::path& dir, const std::string& variant, const std::string& label,
+                  const Offset& off, const RowHook& hook) {
+  const fs::path log_path = dir / "train_log.csv", ckpt = dir / "checkpoint";
+  std::ofstream log(log_path, std::ios::app | std::ios::binary);
+  if (!log) throw std::runtime_error("cannot append to " + log_path.string());
+  Progress progress(trainer, label);
+  const auto session_start = std::chrono::steady_clock::now();
+  const std::int64_t session_steps0 = trainer.steps();
+  while (!trainer.done()) {
+    if (trainer.iteration() > 0 && trainer.at_segment_start()) trainer.save_checkpoint(ckpt.string());
+    if (trainer.iterate()) {
+      const TrainLogRow& r = trainer.last_row();
+      log << policies::format_train_log_row(r) << "\n";
+      log.flush();
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - session_start).count();
+      progress.row(r, s, trainer.steps() - session_steps0);
+      if (hook) {
+        TrainLogRow whole = r;
+        whole.iteration += off.iteration;
+        whole.steps += off.steps;
+        whole.wall_s += off.wall_s;
+        hook(trainer, whole);
+      }
+    }
+  }
+  progress.finish();
+  log.close();
+  const fs::path policy_path = dir / "policy";
+  trainer.agent().save(policy_path.string());
+  // a check that the policy file loads as what gear eval will see
+  policies::load_agent(policy_path.string(), variant);
+  reports::write_training_curves({log_path.string()}, (dir / "curves").string(),
+                                 variant + " seed " + std::to_string(trainer.config().seed));
+}
+
+// the cells of one CSV line
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> cells;
+  std::string cell;
+  for (std::istringstream in(line); std::getline(in, cell, ',');) cells.push_back(cell);
+  return cells;
+}
+
+// a stage's log rows, offset into the whole run; also returns where the stage ended
+std::string offset_log(const fs::path& stage_log, const Offset& off, Offset& end) {
+  std::istringstream in(read_text(stage_log));
+  std::string line, out;
+  std::getline(in, line);
+  if (line != policies::train_log_header()) throw std::runtime_error(stage_log.string() + ": unexpected header");
+  end = off;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::vector<std::string> c = split(line);
+    // iteration, steps, wall_s are the first three columns (policies/trainer_log.cpp)
+    const std::int64_t it = std::stoll(c.at(0)) + off.iteration, st = std::stoll(c.at(1)) + off.steps;
+    const double wall = std::stod(c.at(2)) + off.wall_s;
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.9g", wall);
+    c[0] = std::to_string(it), c[1] = std::to_string(st), c[2] = buf;
+    std::string row;
+    for (const std::string& x : c) row += (row.empty() ? "" : ",") + x;
+    out += row + "\n";
+    end = {it, st, wall};
+  }
+  return out;
+}
+
+// policy snapshots at k/K of the whole run (TrainArgs::snapshots)
+class Snapshots {
+ public:
+  Snapshots(fs::path dir, int count, std::int64_t total) : dir_(std::move(dir)), count_(count), total_(total) {}
+  void start(std::int64_t steps) { last_ = steps; }
+  void row(const Trainer& t, const TrainLogRow& whole, const std::string& stage) {
+    for (int k = 1; k <= count_; ++k) {
+      const std::int64_t at = (total_ * k + count_ - 1) / count_;
+      if (last_ < at && whole.steps >= at) {
+        fs::create_directories(dir_);
+        const std::string stem = "snap" + std::to_string(k);
+        t.agent().save((dir_ / (stem + ".policy")).string());
+        const json info = {{"k", k}, {"of", count_}, {"steps", whole.steps}, {"wall_s", whole.wall_s}, {"stage", stage}};
+        write_text(dir_ / (stem + ".json"), info.dump(2) + "\n");
+      }
+    }
+    last_ = whole.steps;
+  }
+  bool on() const { return count_ > 0; }
+
+ private:
+  fs::path dir_;
+  int count_;
+  std::int64_t total_, last_ = 0;
+};
+
+void check_out_dir_free(const fs::path& out) {
+  if (fs::exists(out / "train_log.csv") || fs::exists(out / "checkpoint") || fs::exists(out / "config.json")) {
+    throw std::runtime_error(out.string() + " already holds a training run; use --resume or another --out");
+  }
+}
+
+// ---- one stage ----
+
+void run_single(const TrainArgs& a) {
+  const fs::path out(a.out);
+  std::string variant = a.variant;
+  std::unique_ptr<Trainer> trainer;
+  if (a.resume) {
+    if (!a.tasks.empty() || a.seed >= 0) {
+      throw std::runtime_error("--tasks and --seed cannot change on --resume (" + (out / "config.json").string() +
+                               " decides)");
+    }
+    trainer = resume_run(out, a.steps, a.threads, variant);
+  } else {
+    if (variant.empty()) throw std::runtime_error("--variant is required");
+    check_out_dir_free(out);
+    TrainConfig cfg = policies::load_train_config(a.config);
+    if (a.seed >= 0) cfg.seed = static_cast<std::uint64_t>(a.seed);
+    if (a.threads > 0) cfg.threads = a.threads;
+    if (a.steps > 0) cfg.total_steps = a.steps;
+    if (!a.tasks.empty()) policies::restrict_tasks(cfg, policies::parse_task_list(a.tasks));
+    policies::validate(cfg);
+    trainer = start_run(variant, cfg, a.init, a.config, out,
+                        a.snapshots > 0 ? json{{"snapshots", a.snapshots}} : json::object());
+  }
+  const json record = read_json(out / "config.json");
+  Snapshots snaps(out / "snapshots", record.value("snapshots", 0), trainer->config().total_steps);
+  snaps.start(trainer->steps());
+  RowHook hook;
+  if (snaps.on()) hook = [&](const Trainer& t, const TrainLogRow& r) { snaps.row(t, r, "train"); };
+  train_to_end(*trainer, out, variant, "", Offset{}, hook);
+  const TrainLogRow& last = trainer->last_row();
+  std::cout << "train: " << variant << " " << trainer->steps() << " steps in " << fmt_duration(last.wall_s)
+            << ", last sps " << fmt_count(last.sps) << ", policy " << (out / "policy").string() << ", curves in "
+            << (out / "curves").string() << "\n";
+}
+
+// ---- a staged recipe ----
+
+// every stage not yet finished, in order; then the whole run's policy, log and curves
+void run_stages(const fs::path& out, long long threads_check) {
+  json record = read_json(out / "config.json");
+  const std::string variant = record.at("variant").get<std::string>();
+  const json stages = record.at("stages");
+  const int n = static_cast<int>(stages.size());
+  const std::int64_t total = record.at("total_steps").get<std::int64_t>();
+  Snapshots snaps(out / "snapshots", record.value("snapshots", 0), total);
+
+  Offset off;
+  std::string combined = policies::train_log_header() + "\n";
+  for (int i = 0; i < n; ++i) {
+    const json& s = stages[i];
+    const std::string name = s.at("name").get<std::string>();
+    const fs::path sdir = out / s.at("dir").get<std::string>();
+    const std::string label = "stage " + std::to_string(i + 1) + "/" + std::to_string(n) + " " + name + ": ";
+    if (train_run_finished(sdir.string())) {
+      Offset end;
+      combined += offset_log(sdir / "train_log.csv", off, end);
+      off = end;
+      continue;
+    }
+    std::unique_ptr<Trainer> trainer;
+    std::string v = variant;
+    if (fs::exists(sdir / "checkpoint" / "trainer.json")) {
+      if (threads_check > 0 && threads_check != record.at("threads").get<long long>()) {
+        throw std::runtime_error("--threads " + std::to_string(threads_check) + " differs from the run's " +
+                                 record.at("threads").dump() + ": rows would not match the uninterrupted run");
+      }
+      trainer = resume_run(sdir, 0, 0, v);
+    } else {
+      // not started, or stopped before its first checkpoint: nothing to keep
+      fs::remove_all(sdir);
+      const TrainConfig cfg = policies::train_config_from_json_text(
+          s.at("train_config").dump(), (out / "config.json").string(), "stages[" + std::to_string(i) + "]");
+      const std::string init = i == 0 ? "" : (out / stages[i - 1].at("dir").get<std::string>() / "policy").string();
+      trainer = start_run(variant, cfg, init, record.at("config_file").get<std::string>(), sdir,
+                          json{{"stage", {{"index", i}, {"name", name}, {"of", out.string()}}}});
+      std::cerr << "train: " << label << "started" << (init.empty() ? "" : " from " + init) << "\n";
+    }
+    // the stage's start in the whole run, for people reading config.json
+    record["stages"][i]["start"] = {{"iteration", off.iteration}, {"steps", off.steps}, {"wall_s", off.wall_s}};
+    write_text(out / "config.json", record.dump(2) + "\n");
+    // the whole run's log so far; this stage's rows are appended as they come
+    Offset end;
+    combined += offset_log(sdir / "train_log.csv", off, end);
+    write_text(out / "train_log.csv", combined);
+    std::ofstream log(out / "train_log.csv", std::ios::app | std::ios::binary);
+    snaps.start(end.steps);
+    const RowHook hook = [&](const Trainer& t, const TrainLogRow& r) {
+      log << policies::format_train_log_row(r) << "\n";
+      log.flush();
+      if (snaps.on()) snaps.row(t, r, name);
+    };
+    train_to_end(*trainer, sdir, variant, label, off, hook);
+    log.close();
+    combined = read_text(out / "train_log.csv");
+    off = {off.iteration + trainer->iteration(), off.steps + trainer->steps(), off.wall_s + trainer->last_row().wall_s};
+  }
+  write_text(out / "train_log.csv", combined);
+  const fs::path last_policy = out / stages[n - 1].at("dir").get<std::string>() / "policy";
+  const fs::path tmp = out / "policy.tmp";
+  fs::copy_file(last_policy, tmp, fs::copy_options::overwrite_existing);
+  fs::rename(tmp, out / "policy");
+  reports::write_training_curves({(out / "train_log.csv").string()}, (out / "curves").string(),
+                                 variant + " seed " + record.at("seed").dump());
+  std::cout << "train: " << variant << " " << off.steps << " steps in " << n << " stages, " << fmt_duration(off.wall_s)
+            << ", policy " << (out / "policy").string() << ", curves in " << (out / "curves").string() << "\n";
+}
+
+void start_staged(const TrainArgs& a, policies::TrainRecipe recipe) {
+  const fs::path out(a.out);
+  if (a.variant.empty()) throw std::runtime_error("--variant is required");
+  if (!a.init.empty()) {
+    throw std::runtime_error("--init: " + a.config +
+                             " is a staged recipe, which starts from fresh weights (to fine-tune a policy, give "
+                             "a config without 'stages')");
+  }
+  if (a.steps > 0) {
+    throw std::runtime_error("--steps: " + a.config + " is a staged recipe; its stages[i].total_steps decide");
+  }
+  check_out_dir_free(out);
+  std::uint64_t seed = recipe.stages[0].config.seed;
+  if (a.seed >= 0) {
+    seed = static_cast<std::uint64_t>(a.seed);
+    policies::set_run_seed(recipe, seed);
+  }
+  if (a.threads > 0) policies::set_run_threads(recipe, a.threads);
+  if (!a.tasks.empty()) policies::restrict_tasks(recipe, policies::parse_task_list(a.tasks));
+  // a bad variant fails here, before anything is written
+  policies::make_agent(a.variant, recipe.stages[0].config.agent, seed);
+
+  json record;
+  record["variant"] = a.variant;
+  record["seed"] = seed;
+  record["threads"] = recipe.stages[0].config.threads;
+  record["git_rev"] = git_rev();
+  record["config_file"] = a.config;
+  record["total_steps"] = recipe.total_steps();
+  if (a.snapshots > 0) record["snapshots"] = a.snapshots;
+  record["stages"] = json::array();
+  for (std::size_t i = 0; i < recipe.stages.size(); ++i) {
+    const policies::TrainStage& s = recipe.stages[i];
+    record["stages"].push_back({{"name", s.name},
+                                {"dir", "stages/" + std::to_string(i) + "-" + s.name},
+                                {"train_config", json::parse(policies::train_config_to_json_text(s.config))}});
+  }
+  record["resumed"] = json::array();
+  fs::create_directories(out);
+  write_text(out / "config.json", record.dump(2) + "\n");
+  run_stages(out, 0);
+}
+
+}  // namespace
+
+bool train_run_finished(const std::string& dir) {
+  return fs::exists(fs::path(dir) / "policy") && fs::exists(fs::path(dir) / "config.json");
+}
+
+void run_train(const TrainArgs& a) {
+  const fs::path out(a.out);
+  if (a.resume) {
+    const fs::path config_path = out / "config.json";
+    if (!fs::exists(config_path)) throw std::runtime_error(config_path.string() + ": no run to resume");
+    json record = read_json(config_path);
+    if (!record.contains("stages")) return run_single(a);
+    if (!a.tasks.empty() || a.seed >= 0 || a.steps > 0 || a.snapshots > 0) {
+      throw std::runtime_error("--tasks, --seed, --steps and --snapshots cannot change on --resume of a staged run (" +
+                               config_path.string() + " decides)");
+    }
+    const std::string saved = record.at("variant").get<std::string>();
+    if (!a.variant.empty() && a.variant != saved) {
+      throw std::runtime_error("--variant " + a.variant + " differs from the run's " + saved + " (" +
+                               config_path.string() + ")");
+    }
+    record["resumed"].push_back({{"git_rev", git_rev()}});
+    write_text(config_path, record.dump(2) + "\n");
+    return run_stages(out, a.threads);
+  }
+  policies::TrainRecipe recipe = policies::load_train_recipe(a.config);
+  if (!recipe.staged) return run_single(a);
+  start_staged(a, std::move(recipe));
+}
+
+}  // namespace gear::cli

@@ -1,0 +1,36 @@
+// Running a training recipe into a run directory: what `gear train` and `gear ablate
+// train` share (cli/cmd_train.cpp, cli/cmd_ablate.cpp).
+//
+// One-stage config: DIR/config.json (everything to reproduce it), DIR/train_log.csv,
+// DIR/checkpoint/ (latest segment start), DIR/policy, DIR/curves/*.png.
+// Staged recipe (policies/train_recipe.h): each stage is such a run in
+// DIR/stages/<i>-<name>/, started from the previous stage's policy; DIR/config.json lists
+// the stages with their resolved configs and where each starts (steps, wall seconds);
+// DIR/train_log.csv is the stages' logs end to end (iteration, steps and wall_s continued
+// across stages); DIR/policy is the last stage's. --resume finds the first unfinished
+// stage and continues it from its checkpoint (or starts it from the previous policy).
+// Optional snapshots: DIR/snapshots/snap<k>.policy (+ .json: steps, wall_s, stage) at
+// every k/K of the whole run's steps, for time-to-quality curves.
+#pragma once
+#include <string>
+
+namespace gear::cli {
+
+struct TrainArgs {
+  std::string variant, tasks, config = "policies/configs/gear.json", out;
+  std::string init;  // warm start: a policy file of the same variant and architecture
+  long long steps = 0;
+  long long seed = -1;
+  int threads = 0;
+  int snapshots = 0;  // K evenly spaced policy snapshots over the run (0: none)
+  bool resume = false;
+};
+
+// throws with a message naming the file and key at fault; writes nothing before every
+// input has been checked
+void run_train(const TrainArgs& a);
+
+// true when DIR holds a finished run (its policy written after the last stage)
+bool train_run_finished(const std::string& dir);
+
+}  // namespace gear::cli

@@ -1,0 +1,98 @@
+// JSON for TrainRecipe (policies/train_recipe.h): a plain training config, or one with a
+// `stages` list whose entries override the shared keys. Every stage is read by the strict
+// training-config reader, so its messages name the stage ("stages[1].guide.coef").
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "policies/train_recipe.h"
+
+namespace gear::policies {
+
+namespace {
+
+using nlohmann::json;
+
+[[noreturn]] void fail(const std::string& source, const std::string& key, const std::string& what) {
+  throw TrainConfigError(source + ": " + key + ": " + what);
+}
+
+// a merge patch's null would silently restore a default: refuse it
+void reject_nulls(const json& j, const std::string& path, const std::string& source) {
+  if (j.is_null()) fail(source, path, "null is not a value here");
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it) reject_nulls(*it, path + "." + it.key(), source);
+  }
+}
+
+}  // namespace
+
+TrainRecipe train_recipe_from_json_text(const std::string& text, const std::string& source) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw TrainConfigError(source + ": not valid JSON: " + e.what());
+  }
+  TrainRecipe r;
+  if (!j.is_object() || !j.contains("stages")) {
+    r.stages.push_back({"train", train_config_from_json_text(text, source)});
+    return r;
+  }
+  r.staged = true;
+  const json stages = j["stages"];
+  j.erase("stages");
+  if (!stages.is_array()) fail(source, "stages", "must be a list of stage objects, got " + stages.dump().substr(0, 80));
+  if (stages.empty()) fail(source, "stages", "the list is empty (give at least one stage)");
+  if (j.contains("total_steps")) {
+    fail(source, "total_steps", "set per stage (stages[i].total_steps) when a stages list is given");
+  }
+  // the shared keys alone first, so that their faults are named without a stage
+  const TrainConfig shared = train_config_from_json_text(j.dump(), source);
+
+  const std::regex name_re("[a-z0-9_-]+");
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < stages.size(); ++i) {
+    const std::string at = "stages[" + std::to_string(i) + "]";
+    json s = stages[i];
+    if (!s.is_object()) fail(source, at, "must be an object with name, total_steps and overrides");
+    if (!s.contains("name") || !s["name"].is_string()) fail(source, at + ".name", "required: a string");
+    const std::string name = s["name"].get<std::string>();
+    if (!std::regex_match(name, name_re)) fail(source, at + ".name", "\"" + name + "\" must match [a-z0-9_-]+");
+    if (!names.insert(name).second) fail(source, at + ".name", "\"" + name + "\" names two stages");
+    if (!s.contains("total_steps")) fail(source, at + ".total_steps", "required: the stage's env steps");
+    if (!s["total_steps"].is_number_integer() || s["total_steps"].get<long long>() <= 0) {
+      fail(source, at + ".total_steps", "must be a positive integer, got " + s["total_steps"].dump());
+    }
+    for (const char* key : {"seed", "threads"}) {
+      if (s.contains(key)) fail(source, at + "." + key, "set once for the run, at the top level");
+    }
+    if (s.contains("agent") && s["agent"].is_object()) {
+      for (const char* key : {"hidden", "layers", "film_hidden", "init_log_std"}) {
+        if (s["agent"].contains(key)) {
+          fail(source, at + ".agent." + key, "the network shape is shared by all stages: set it at the top level");
+        }
+      }
+    }
+    s.erase("name");
+    reject_nulls(s, at, source);
+    json merged = j;
+    merged.merge_patch(s);
+    TrainStage st{name, train_config_from_json_text(merged.dump(), source, at)};
+    st.config.seed = stage_seed(shared.seed, static_cast<int>(i));
+    r.stages.push_back(std::move(st));
+  }
+  return r;
+}
+
+TrainRecipe load_train_recipe(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw TrainConfigError(path + ": cannot open the training config");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return train_recipe_from_json_text(ss.str(), path);
+}
+
+}  // namespace gear::policies

@@ -1,0 +1,179 @@
+// End-to-end tests of cli/train_run.cpp's staged recipes: `gear train` with a stages list
+// runs each stage from the previous one's policy and writes the whole run's log, policy and
+// snapshots; --resume continues across a stage boundary and inside a stage with the rows of
+// the uninterrupted run; a malformed recipe or an --init/--steps that makes no sense with
+// one is refused naming the file and key, with nothing written.
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "gear_cli.h"
+
+namespace {
+
+using namespace gear_cli_test;
+using nlohmann::json;
+
+class TrainStages : public GearCli {
+ protected:
+  // hover_smoke split into two stages of 2 iterations (4096 steps each), checkpoint every one
+  fs::path recipe(const json& patch = json::object()) {
+    json c = json::parse(slurp(kSrc + "/policies/configs/hover_smoke.json"));
+    c.erase("total_steps");
+    c["checkpoint_every"] = 1;
+    c["stages"] = {{{"name", "base"}, {"total_steps", 8192}},
+                   {{"name", "tune"}, {"total_steps", 8192}, {"ppo", {{"gamma", 0.99}}}, {"agent", {{"mirror", true}}}}};
+    c.merge_patch(patch);
+    const fs::path p = tmp / "recipe.json";
+    std::ofstream(p) << c.dump(2);
+    return p;
+  }
+  GearRun train(const fs::path& cfg, const fs::path& out, const std::string& extra = "") {
+    return gear("train --variant mlp-multihead-film --config '" + cfg.string() + "' --threads 1 --out '" +
+                out.string() + "' " + extra);
+  }
+  // rows of a train_log.csv without the timing columns
+  std::vector<std::string> deterministic_rows(const fs::path& log) {
+    std::istringstream in(slurp(log));
+    std::string line, cell;
+    std::getline(in, line);
+    std::vector<bool> timing;
+    for (std::istringstream h(line); std::getline(h, cell, ',');)
+      timing.push_back(cell == "wall_s" || cell == "sps" || cell == "rollout_s" || cell == "update_s" ||
+                       cell == "cpu_s");
+    std::vector<std::string> rows;
+    while (std::getline(in, line)) {
+      std::string kept;
+      std::istringstream r(line);
+      for (std::size_t i = 0; std::getline(r, cell, ','); ++i)
+        if (i < timing.size() && !timing[i]) kept += cell + ",";
+      rows.push_back(kept);
+    }
+    return rows;
+  }
+  std::vector<double> column(const fs::path& log, const std::string& name) {
+    std::istringstream in(slurp(log));
+    std::string line, cell;
+    std::getline(in, line);
+    int col = -1, k = 0;
+    for (std::istringstream h(line); std::getline(h, cell, ','); ++k)
+      if (cell == name) col = k;
+    std::vector<double> v;
+    while (std::getline(in, line)) {
+      std::istringstream r(line);
+      for (int i = 0; std::getline(r, cell, ','); ++i)
+        if (i == col) v.push_back(std::stod(cell));
+    }
+    return v;
+  }
+};
+
+TEST_F(TrainStages, RunsEachStageFromThePreviousPolicy) {
+  const fs::path a = tmp / "a";
+  const GearRun r = train(recipe(), a, "--seed 3 --snapshots 2");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_TRUE(fs::exists(a / "policy"));
+  EXPECT_TRUE(fs::exists(a / "curves"));
+  EXPECT_EQ(slurp(a / "policy"), slurp(a / "stages/1-tune/policy"));
+
+  const json rec = json::parse(slurp(a / "config.json"));
+  ASSERT_EQ(rec.at("stages").size(), 2u);
+  EXPECT_EQ(rec.at("seed"), 3);
+  EXPECT_EQ(rec.at("total_steps"), 16384);
+  EXPECT_EQ(rec["stages"][0]["train_config"]["seed"], 3);
+  EXPECT_NE(rec["stages"][1]["train_config"]["seed"], 3);
+  EXPECT_EQ(rec["stages"][1]["train_config"]["agent"]["mirror"], true);
+  EXPECT_EQ(rec["stages"][0]["train_config"]["agent"]["mirror"], false);
+  EXPECT_EQ(rec["stages"][1]["start"]["steps"], 8192);
+  EXPECT_EQ(rec["stages"][1]["start"]["iteration"], 2);
+  // the second stage started from the first one's policy, and says so
+  const json tune = json::parse(slurp(a / "stages/1-tune/config.json"));
+  EXPECT_EQ(tune.at("init").at("policy"), (a / "stages/0-base/policy").string());
+  EXPECT_FALSE(json::parse(slurp(a / "stages/0-base/config.json")).contains("init"));
+
+  // the whole run's log continues iteration, steps and wall time across the boundary
+  EXPECT_EQ(column(a / "train_log.csv", "iteration"), (std::vector<double>{1, 2, 3, 4}));
+  EXPECT_EQ(column(a / "train_log.csv", "steps"), (std::vector<double>{4096, 8192, 12288, 16384}));
+  const std::vector<double> wall = column(a / "train_log.csv", "wall_s");
+  ASSERT_EQ(wall.size(), 4u);
+  for (int i = 1; i < 4; ++i) EXPECT_GT(wall[i], wall[i - 1]);
+  EXPECT_NEAR(wall[2] - wall[1], column(a / "stages/1-tune/train_log.csv", "wall_s")[0], 1e-6);
+
+  // snapshots at half and at the end of the whole run
+  EXPECT_EQ(json::parse(slurp(a / "snapshots/snap1.json")).at("steps"), 8192);
+  EXPECT_EQ(json::parse(slurp(a / "snapshots/snap1.json")).at("stage"), "base");
+  EXPECT_EQ(json::parse(slurp(a / "snapshots/snap2.json")).at("steps"), 16384);
+  EXPECT_EQ(slurp(a / "snapshots/snap2.policy"), slurp(a / "policy"));
+  EXPECT_EQ(slurp(a / "snapshots/snap1.policy"), slurp(a / "stages/0-base/policy"));
+}
+
+TEST_F(TrainStages, ResumeAcrossAndInsideStagesGivesTheUninterruptedRows) {
+  const fs::path a = tmp / "a";
+  const fs::path cfg = recipe();
+  ASSERT_EQ(train(cfg, a).rc, 0);
+  const std::vector<std::string> want = deterministic_rows(a / "train_log.csv");
+  ASSERT_EQ(want.size(), 4u);
+
+  // stopped at the stage boundary: stage 2 never started
+  const fs::path b = tmp / "b";
+  fs::copy(a, b, fs::copy_options::recursive);
+  fs::remove(b / "policy");
+  fs::remove_all(b / "stages/1-tune");
+  GearRun rb = gear("train --out '" + b.string() + "' --resume");
+  ASSERT_EQ(rb.rc, 0) << rb.err;
+  EXPECT_EQ(deterministic_rows(b / "train_log.csv"), want);
+  EXPECT_EQ(slurp(b / "policy"), slurp(a / "policy"));
+
+  // stopped inside stage 2, after its checkpoint at iteration 1
+  const fs::path c = tmp / "c";
+  fs::copy(a, c, fs::copy_options::recursive);
+  fs::remove(c / "policy");
+  fs::remove(c / "stages/1-tune/policy");
+  GearRun rc = gear("train --out '" + c.string() + "' --resume");
+  ASSERT_EQ(rc.rc, 0) << rc.err;
+  EXPECT_NE(rc.err.find("resumed"), std::string::npos) << rc.err;
+  EXPECT_EQ(deterministic_rows(c / "train_log.csv"), want);
+  EXPECT_EQ(slurp(c / "policy"), slurp(a / "policy"));
+
+  // a finished run resumes to the same result without training again
+  GearRun ra = gear("train --out '" + a.string() + "' --resume");
+  ASSERT_EQ(ra.rc, 0) << ra.err;
+  EXPECT_EQ(deterministic_rows(a / "train_log.csv"), want);
+}
+
+TEST_F(TrainStages, RefusesWhatMakesNoSenseWritingNothing) {
+  const fs::path cfg = recipe();
+  json bad_stage = json::parse(slurp(cfg))["stages"];
+  const GearRun init = train(cfg, tmp / "i", "--init '" + cfg.string() + "'");
+  EXPECT_EQ(init.rc, 1);
+  EXPECT_NE(init.err.find("gear: error: --init: " + cfg.string()), std::string::npos) << init.err;
+  EXPECT_FALSE(fs::exists(tmp / "i"));
+
+  const GearRun steps = train(cfg, tmp / "s", "--steps 100");
+  EXPECT_EQ(steps.rc, 1);
+  EXPECT_NE(steps.err.find("--steps"), std::string::npos) << steps.err;
+  EXPECT_FALSE(fs::exists(tmp / "s"));
+
+  const GearRun empty = train(recipe({{"stages", json::array()}}), tmp / "e");
+  EXPECT_EQ(empty.rc, 1);
+  EXPECT_NE(empty.err.find("recipe.json: stages: the list is empty"), std::string::npos) << empty.err;
+  EXPECT_FALSE(fs::exists(tmp / "e"));
+
+  bad_stage[1]["total_steps"] = 0;
+  const GearRun zero = train(recipe({{"stages", bad_stage}}), tmp / "z");
+  EXPECT_EQ(zero.rc, 1);
+  EXPECT_NE(zero.err.find("stages[1].total_steps"), std::string::npos) << zero.err;
+  EXPECT_FALSE(fs::exists(tmp / "z"));
+
+  bad_stage[1]["total_steps"] = 8192;
+  bad_stage[1]["ppo"] = {{"bogus", 1}};
+  const GearRun unknown = train(recipe({{"stages", bad_stage}}), tmp / "u");
+  EXPECT_EQ(unknown.rc, 1);
+  EXPECT_NE(unknown.err.find("stages[1].ppo.bogus: unknown key"), std::string::npos) << unknown.err;
+  EXPECT_FALSE(fs::exists(tmp / "u"));
+
+  const GearRun variant = gear("train --variant nope --config '" + cfg.string() + "' --out '" + (tmp / "v").string() + "'");
+  EXPECT_EQ(variant.rc, 1);
+  EXPECT_FALSE(fs::exists(tmp / "v"));
+}
+
+}  // namespace
