@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "cli/eval_run.h"
 #include "harness/geometric_controller.h"
 #include "harness/runner.h"
 #include "harness/scenario.h"
@@ -37,18 +38,6 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr const char* kGeometric = "geometric";
-
-struct EvalArgs {
-  std::vector<std::string> policies;
-  std::vector<std::string> scenarios;
-  int episodes = -1;                  // < 0: each scenario's own count
-  std::optional<std::uint64_t> seed;  // overrides each scenario's seed
-  int threads = 0;                    // <= 0: all cores
-  int record = 6;                     // episodes per scenario that keep a trajectory
-  std::string out;
-  std::string paper_table;
-  bool plots = true;
-};
 
 // a policy ready to fly: the built-in controller (built per scenario, it needs the task
 // constants) or a saved agent
@@ -137,7 +126,8 @@ void print_row(const std::string& label, const std::string& scenario,
               m.scd, std::string(metrics::primary_error_name(m.task)).c_str(), m.error_mean);
 }
 
-// validates everything, runs every policy on every scenario, returns the report
+}  // namespace
+
 reports::EvalReport evaluate(const EvalArgs& a, const std::string& sub) {
   if (a.policies.empty()) throw std::runtime_error("--policy: give at least one policy");
   if (a.scenarios.empty()) throw std::runtime_error("--scenario: give at least one scenario file");
@@ -154,19 +144,22 @@ reports::EvalReport evaluate(const EvalArgs& a, const std::string& sub) {
   }
   std::vector<LoadedPolicy> loaded;
   std::set<std::string> labels;
-  for (const auto& spec : a.policies) {
-    loaded.push_back(load_policy(spec));
+  if (!a.labels.empty() && a.labels.size() != a.policies.size())
+    throw std::logic_error("evaluate: one label per policy");
+  for (std::size_t i = 0; i < a.policies.size(); ++i) {
+    loaded.push_back(load_policy(a.policies[i]));
+    if (!a.labels.empty()) loaded.back().record.label = a.labels[i];
     // distinct row labels (two files of one variant): "variant #2"
     std::string& label = loaded.back().record.label;
     const std::string base = label;
     for (int k = 2; labels.count(label); ++k) label = base + " #" + std::to_string(k);
     labels.insert(label);
   }
-  reports::check_out_dir(a.out);
+  if (!a.out.empty()) reports::check_out_dir(a.out);  // "" : the caller writes nothing
 
   reports::EvalReport report;
   report.started_utc = utc_now();
-  report.command_line = command_line(a, sub);
+  report.command_line = a.command_line.empty() ? command_line(a, sub) : a.command_line;
   report.seed = a.seed;
   if (a.episodes > 0) report.episodes = a.episodes;
   report.threads = a.threads > 0 ? a.threads
@@ -216,7 +209,7 @@ reports::EvalReport evaluate(const EvalArgs& a, const std::string& sub) {
 }
 
 void write(const reports::EvalReport& report, const EvalArgs& a,
-           std::vector<std::pair<std::string, std::string>> extra = {}) {
+           std::vector<std::pair<std::string, std::string>> extra) {
   reports::WriteOptions wo;
   wo.paper_table = a.paper_table;
   wo.plots = a.plots;
@@ -228,6 +221,8 @@ void write(const reports::EvalReport& report, const EvalArgs& a,
   std::printf("wrote %s: results.json, results.csv, summary.md, %ld plots\n", a.out.c_str(),
               static_cast<long>(n_png));
 }
+
+namespace {
 
 void add_common(CLI::App* cmd, EvalArgs& a) {
   cmd->add_option("--episodes", a.episodes, "episodes per scenario (default: the scenario's)");
@@ -248,14 +243,23 @@ struct CheckArgs {
   bool update = false;
 };
 
-// shipped policies: policies/<name>/policy under the working directory (the repo root)
+// shipped policies under the working directory (the repo root): policies/<name>/policy and
+// the campaign's policies/<name>/seed<S>/policy
 std::vector<std::string> shipped_policies() {
   std::vector<std::string> out;
   std::error_code ec;
   if (!fs::is_directory("policies", ec)) return out;
-  for (const auto& d : fs::directory_iterator("policies", ec))
-    if (d.is_directory() && fs::is_regular_file(d.path() / "policy"))
-      out.push_back((d.path() / "policy").generic_string());
+  for (const auto& d : fs::directory_iterator("policies", ec)) {
+    if (!d.is_directory()) continue;
+    if (fs::is_regular_file(d.path() / "policy")) out.push_back((d.path() / "policy").generic_string());
+    for (const auto& s : fs::directory_iterator(d.path(), ec)) {
+      const std::string name = s.path().filename().string();
+      const bool seed_dir = name.size() > 4 && name.rfind("seed", 0) == 0 &&
+                            name.find_first_not_of("0123456789", 4) == std::string::npos;
+      if (s.is_directory() && seed_dir && fs::is_regular_file(s.path() / "policy"))
+        out.push_back((s.path() / "policy").generic_string());
+    }
+  }
   std::sort(out.begin(), out.end());
   return out;
 }

@@ -21,7 +21,7 @@ void add_train(CLI::App& app) {
   cmd->add_option("--steps", args->steps, "total env steps (overrides total_steps)")->check(CLI::PositiveNumber);
   cmd->add_option("--seed", args->seed, "run seed (overrides seed)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--config", args->config, "training config JSON")->capture_default_str();
-  cmd->add_option("--threads", args->threads, "worker threads (overrides threads)")->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", args->threads, "worker threads (overrides threads)")->check(CLI::Range(1, 256));
   cmd->add_option("--out", args->out, "run directory")->required();
   cmd->add_flag("--resume", args->resume, "continue the run in --out from its last checkpoint");
   cmd->add_option("--snapshots", args->snapshots, "save K evenly spaced policy snapshots in DIR/snapshots/")

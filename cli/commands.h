@@ -12,6 +12,8 @@ void add_variants(CLI::App& app);         // gear variants
 void add_train(CLI::App& app);            // gear train
 void add_fly(CLI::App& app);              // gear fly
 void add_render(CLI::App& app);           // gear render
+void add_ablate(CLI::App& app);           // gear ablate train / eval
+void add_quality(CLI::App& app);          // gear quality
 
 // the build's git revision (recorded in every result file)
 const char* git_rev();

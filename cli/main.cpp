@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
   gear::cli::add_train(app);
   gear::cli::add_fly(app);
   gear::cli::add_render(app);
+  gear::cli::add_ablate(app);
+  gear::cli::add_quality(app);
 
   try {
     app.parse(argc, argv);

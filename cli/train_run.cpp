@@ -142,6 +142,7 @@ json run_record(const std::string& variant, const TrainConfig& c, const std::str
   j["threads"] = c.threads;
   j["git_rev"] = git_rev();
   j["config_file"] = config_file;
+  if (fs::is_regular_file(config_file)) j["config_sha256"] = harness::sha256_file(config_file);
   json tasks = json::array();
   for (harness::Task t : harness::kAllTasks)
     if (c.tasks.weight[static_cast<int>(t)] > 0) tasks.push_back(std::string(harness::to_string(t)));
@@ -185,7 +186,6 @@ std::unique_ptr<Trainer> start_run(const std::string& variant, const TrainConfig
 // continue the run in dir from its checkpoint; rewrites its log up to the checkpoint
 std::unique_ptr<Trainer> resume_run(const fs::path& dir, long long steps, int threads, std::string& variant) {
   const fs::path config_path = dir / "config.json", ckpt = dir / "checkpoint";
-  if (!fs::exists(ckpt / "trainer.json")) throw std::runtime_error(ckpt.string() + ": no checkpoint to resume from");
   json record = read_json(config_path);
   const std::string saved_variant = record.at("variant").get<std::string>();
   if (!variant.empty() && variant != saved_variant) {
@@ -198,7 +198,14 @@ std::unique_ptr<Trainer> resume_run(const fs::path& dir, long long steps, int th
     throw std::runtime_error("--threads " + std::to_string(threads) + " differs from the run's " +
                              std::to_string(cfg.threads) + ": rows would not match the uninterrupted run");
   }
+  if (steps > 0 && steps < cfg.total_steps) {
+    // a shorter budget would replace the run's later policy by an older checkpoint
+    throw std::runtime_error("--steps " + std::to_string(steps) + " is below the run's total_steps " +
+                             std::to_string(cfg.total_steps) + " (" + config_path.string() +
+                             "): --resume only continues or extends a run");
+  }
   if (steps > 0) cfg.total_steps = steps;
+  if (!fs::exists(ckpt / "trainer.json")) throw std::runtime_error(ckpt.string() + ": no checkpoint to resume from");
   auto trainer = Trainer::resume(cfg, ckpt.string());
   // the log is rewritten from the checkpoint: rows after it are redone identically
   std::string csv = policies::train_log_header() + "\n";
@@ -322,6 +329,7 @@ void run_single(const TrainArgs& a) {
       throw std::runtime_error("--tasks and --seed cannot change on --resume (" + (out / "config.json").string() +
                                " decides)");
     }
+    if (a.snapshots > 0) throw std::runtime_error("--snapshots cannot change on --resume (" + (out / "config.json").string() + " decides)");
     trainer = resume_run(out, a.steps, a.threads, variant);
   } else {
     if (variant.empty()) throw std::runtime_error("--variant is required");
@@ -333,10 +341,13 @@ void run_single(const TrainArgs& a) {
     if (!a.tasks.empty()) policies::restrict_tasks(cfg, policies::parse_task_list(a.tasks));
     policies::validate(cfg);
     trainer = start_run(variant, cfg, a.init, a.config, out,
-                        a.snapshots > 0 ? json{{"snapshots", a.snapshots}} : json::object());
+                        a.snapshots > 0 ? json{{"snapshots", a.snapshots}, {"snapshot_total_steps", cfg.total_steps}}
+                                        : json::object());
   }
   const json record = read_json(out / "config.json");
-  Snapshots snaps(out / "snapshots", record.value("snapshots", 0), trainer->config().total_steps);
+  // snapshot points of the run as started (a resume with more --steps does not move them)
+  Snapshots snaps(out / "snapshots", record.value("snapshots", 0),
+                  record.value("snapshot_total_steps", trainer->config().total_steps));
   snaps.start(trainer->steps());
   RowHook hook;
   if (snaps.on()) hook = [&](const Trainer& t, const TrainLogRow& r) { snaps.row(t, r, "train"); };
@@ -397,10 +408,12 @@ void run_stages(const fs::path& out, long long threads_check) {
     combined += offset_log(sdir / "train_log.csv", off, end);
     write_text(out / "train_log.csv", combined);
     std::ofstream log(out / "train_log.csv", std::ios::app | std::ios::binary);
+    if (!log) throw std::runtime_error("cannot append to " + (out / "train_log.csv").string());
     snaps.start(end.steps);
     const RowHook hook = [&](const Trainer& t, const TrainLogRow& r) {
       log << policies::format_train_log_row(r) << "\n";
       log.flush();
+      if (!log) throw std::runtime_error("cannot write " + (out / "train_log.csv").string());
       if (snaps.on()) snaps.row(t, r, name);
     };
     train_to_end(*trainer, sdir, variant, label, off, hook);
@@ -447,6 +460,7 @@ void start_staged(const TrainArgs& a, policies::TrainRecipe recipe) {
   record["threads"] = recipe.stages[0].config.threads;
   record["git_rev"] = git_rev();
   record["config_file"] = a.config;
+  record["config_sha256"] = harness::sha256_file(a.config);
   record["total_steps"] = recipe.total_steps();
   if (a.snapshots > 0) record["snapshots"] = a.snapshots;
   record["stages"] = json::array();
@@ -478,6 +492,10 @@ void run_train(const TrainArgs& a) {
     if (!a.tasks.empty() || a.seed >= 0 || a.steps > 0 || a.snapshots > 0) {
       throw std::runtime_error("--tasks, --seed, --steps and --snapshots cannot change on --resume of a staged run (" +
                                config_path.string() + " decides)");
+    }
+    if (a.threads > 0 && a.threads != record.at("threads").get<int>()) {
+      throw std::runtime_error("--threads " + std::to_string(a.threads) + " differs from the run's " +
+                               record.at("threads").dump() + ": rows would not match the uninterrupted run");
     }
     const std::string saved = record.at("variant").get<std::string>();
     if (!a.variant.empty() && a.variant != saved) {

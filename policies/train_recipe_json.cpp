@@ -78,7 +78,9 @@ TrainRecipe train_recipe_from_json_text(const std::string& text, const std::stri
     }
     s.erase("name");
     reject_nulls(s, at, source);
-    json merged = j;
+    // over the resolved shared config, so that a per-task object in a stage keeps the
+    // shared values of the tasks it does not name
+    json merged = json::parse(train_config_to_json_text(shared));
     merged.merge_patch(s);
     TrainStage st{name, train_config_from_json_text(merged.dump(), source, at)};
     st.config.seed = stage_seed(shared.seed, static_cast<int>(i));

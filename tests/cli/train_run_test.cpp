@@ -176,4 +176,19 @@ TEST_F(TrainStages, RefusesWhatMakesNoSenseWritingNothing) {
   EXPECT_FALSE(fs::exists(tmp / "v"));
 }
 
+TEST_F(TrainStages, ResumeWithFewerStepsIsRefusedAndKeepsThePolicy) {
+  const fs::path a = tmp / "a";
+  const fs::path cfg = kSrc + "/policies/configs/hover_smoke.json";
+  ASSERT_EQ(gear("train --variant mlp-multihead-film --config '" + cfg.string() + "' --steps 8192 --threads 1 --out '" +
+                 a.string() + "'").rc,
+            0);
+  const std::string policy = slurp(a / "policy"), log = slurp(a / "train_log.csv");
+  const GearRun r = gear("train --out '" + a.string() + "' --resume --steps 4096");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("--steps 4096 is below the run's total_steps 8192"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(a / "policy"), policy);
+  EXPECT_EQ(slurp(a / "train_log.csv"), log);
+  EXPECT_EQ(json::parse(slurp(a / "config.json"))["train_config"]["total_steps"], 8192);
+}
+
 }  // namespace

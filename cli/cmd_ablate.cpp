@@ -1,0 +1,339 @@
+// gear ablate: the Table I campaign (policies/campaign.h).
+//   gear ablate train --campaign FILE  trains every (variant, seed) whose policy is missing,
+//     one after the other, in a resumable run directory under the campaign's work_dir; a
+//     finished run is published to <policies_dir>/<variant>/seed<S>/ (policy, config.json,
+//     train_log.csv, curves/, TRAINING.md). A killed campaign continues, on the next call,
+//     from the checkpoint of the run it was in.
+//   gear ablate eval --campaign FILE --out DIR  evaluates every published policy of the
+//     campaign and `geometric` on its suite and writes the report of `gear eval` plus
+//     table1.md / table1.json (Table I across seeds, findings) and plots/table1_success.png.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cli/commands.h"
+#include "cli/eval_run.h"
+#include "cli/train_run.h"
+#include "harness/sha256.h"
+#include "policies/agent.h"
+#include "policies/campaign.h"
+#include "reports/paper_table.h"
+#include "reports/table1_seeds.h"
+
+namespace gear::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+policies::Campaign load_campaign_checked(const std::string& path) {
+  try {
+    return policies::load_campaign(path);
+  } catch (const policies::CampaignError& e) {
+    throw std::runtime_error(e.what());
+  }
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw std::runtime_error(p.string() + ": cannot open");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void write_text(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + p.string());
+}
+
+// what a train_log.csv says about the compute a run spent
+struct Cost {
+  long long iterations = 0, steps = 0;
+  double wall_s = 0, cpu_s = 0, sps_median = 0;
+};
+
+Cost cost_of(const fs::path& log) {
+  std::istringstream in(read_text(log));
+  std::string line, cell;
+  std::getline(in, line);
+  std::vector<std::string> head;
+  for (std::istringstream h(line); std::getline(h, cell, ',');) head.push_back(cell);
+  auto col = [&](const char* name) {
+    const auto it = std::find(head.begin(), head.end(), name);
+    if (it == head.end()) throw std::runtime_error(log.string() + ": no column " + name);
+    return static_cast<std::size_t>(it - head.begin());
+  };
+  const std::size_t it_c = col("iteration"), st_c = col("steps"), wall_c = col("wall_s"), cpu_c = col("cpu_s"),
+                    sps_c = col("sps");
+  Cost c;
+  std::vector<double> sps;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    for (std::istringstream r(line); std::getline(r, cell, ',');) cells.push_back(cell);
+    if (cells.size() < head.size()) continue;
+    c.iterations = std::stoll(cells[it_c]);
+    c.steps = std::stoll(cells[st_c]);
+    c.wall_s = std::stod(cells[wall_c]);
+    c.cpu_s += std::stod(cells[cpu_c]);
+    sps.push_back(std::stod(cells[sps_c]));
+  }
+  if (!sps.empty()) {
+    std::nth_element(sps.begin(), sps.begin() + sps.size() / 2, sps.end());
+    c.sps_median = sps[sps.size() / 2];
+  }
+  return c;
+}
+
+std::string training_md(const policies::Campaign& c, const policies::CampaignRun& r, const fs::path& work,
+                        const Cost& cost) {
+  const json rec = json::parse(read_text(work / "config.json"));
+  std::ostringstream md;
+  char buf[256];
+  md << "# " << r.variant << " seed " << r.seed << " — how `policy` was made\n\n"
+     << "Trained by the campaign `" << c.path << "` (" << c.name << ", sha256 " << c.sha256.substr(0, 12)
+     << "…) with the recipe `" << c.recipe << "` (sha256 "
+     << rec.value("config_sha256", std::string("?")).substr(0, 12)
+     << "…), the same for every variant, at git revision " << rec.value("git_rev", std::string("?")) << ":\n\n"
+     << "```bash\nbuild/gear ablate train --campaign " << c.path << "\n# which runs, for this policy:\n"
+     << "build/gear train --variant " << r.variant << " --config " << c.recipe << " --seed " << r.seed
+     << " --threads " << c.threads << " --out " << c.work_run_dir(r) << "\n```\n\n";
+  std::snprintf(buf, sizeof buf,
+                "- Compute: %lld env steps, %lld iterations, %.0f s of training wall time (last `train_log.csv` "
+                "row), %.0f CPU seconds, log `sps` median %.0f, on %d threads of a %u-core machine.\n",
+                cost.steps, cost.iterations, cost.wall_s, cost.cpu_s, cost.sps_median, c.threads,
+                std::thread::hardware_concurrency());
+  md << buf;
+  if (rec.contains("resumed") && !rec["resumed"].empty()) {
+    md << "- Resumed " << rec["resumed"].size() << " time(s) (`config.json` lists them); resumed rows equal the "
+       << "uninterrupted run's.\n";
+  }
+  if (rec.contains("stages")) {
+    md << "- Stages (`config.json` holds each stage's resolved config):";
+    for (const json& s : rec["stages"]) {
+      md << " " << s.at("name").get<std::string>() << " "
+         << s.at("train_config").at("total_steps").get<long long>() / 1000000.0 << "M steps"
+         << (s.contains("start") ? " from step " + std::to_string(s["start"].at("steps").get<long long>()) : "")
+         << ";";
+    }
+    md << "\n";
+  }
+  md << "- File: sha256 " << harness::sha256_file((work / "policy").string()) << "\n"
+     << "- `train_log.csv`: the whole run, stages end to end; `curves/`: its training curves.\n";
+  return md.str();
+}
+
+// copy a finished run's deliverables into the campaign's policies folder, all or nothing
+void publish(const policies::Campaign& c, const policies::CampaignRun& r) {
+  const fs::path work = c.work_run_dir(r), dest = c.policy_dir(r);
+  const fs::path stage = dest.string() + ".tmp";
+  fs::remove_all(stage);
+  fs::create_directories(stage);
+  for (const char* f : {"policy", "config.json", "train_log.csv"}) fs::copy_file(work / f, stage / f);
+  if (fs::exists(work / "curves")) fs::copy(work / "curves", stage / "curves", fs::copy_options::recursive);
+  write_text(stage / "TRAINING.md", training_md(c, r, work, cost_of(work / "train_log.csv")));
+  fs::remove_all(dest);
+  fs::rename(stage, dest);
+}
+
+struct AblateTrainArgs {
+  std::string campaign;
+  int max_runs = 0;  // 0: all missing
+  bool dry_run = false;
+};
+
+std::string fmt_duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "--";
+  const long long t = static_cast<long long>(s + 0.5);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%lldh%02lldm%02llds", t / 3600, (t / 60) % 60, t % 60);
+  return buf;
+}
+
+void run_ablate_train(const AblateTrainArgs& a) {
+  const policies::Campaign c = load_campaign_checked(a.campaign);
+  const std::vector<policies::CampaignRun> runs = c.runs();
+  std::vector<policies::CampaignRun> todo;
+  std::vector<double> done_wall;  // recorded wall time of every finished run (for the ETA)
+  for (const auto& r : runs) {
+    if (fs::is_regular_file(fs::path(c.policy_dir(r)) / "policy")) {
+      done_wall.push_back(cost_of(fs::path(c.policy_dir(r)) / "train_log.csv").wall_s);
+    } else {
+      todo.push_back(r);
+    }
+  }
+  std::printf("ablate: %s: %zu runs (%zu variants x %zu seeds), %zu done, %zu to train\n", c.path.c_str(),
+              runs.size(), c.variants.size(), c.seeds.size(), runs.size() - todo.size(), todo.size());
+  for (const auto& r : todo) {
+    const bool started = fs::exists(fs::path(c.work_run_dir(r)) / "config.json");
+    std::printf("  %-24s seed %-4llu %s\n", r.variant.c_str(), static_cast<unsigned long long>(r.seed),
+                started ? ("resumes " + c.work_run_dir(r)).c_str() : "new");
+  }
+  std::fflush(stdout);
+  if (a.dry_run) return;
+  const int n = a.max_runs > 0 ? std::min<int>(a.max_runs, static_cast<int>(todo.size())) : static_cast<int>(todo.size());
+  for (int i = 0; i < n; ++i) {
+    const policies::CampaignRun& r = todo[i];
+    const fs::path work = c.work_run_dir(r);
+    TrainArgs t;
+    t.variant = r.variant;
+    t.out = work.string();
+    if (fs::exists(work / "config.json") && !train_run_finished(work.string()) &&
+        !fs::exists(work / "checkpoint" / "trainer.json") && !fs::exists(work / "stages")) {
+      // a one-stage run stopped before its first checkpoint: nothing to resume, start again
+      fs::remove_all(work);
+    }
+    if (fs::exists(work / "config.json")) {
+      t.resume = true;
+    } else {
+      t.config = c.recipe;
+      t.seed = static_cast<long long>(r.seed);
+      t.threads = c.threads;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    std::printf("ablate: run %d/%d: %s seed %llu (%s)\n", i + 1, n, r.variant.c_str(),
+                static_cast<unsigned long long>(r.seed), t.resume ? "resuming" : "from scratch");
+    std::fflush(stdout);
+    if (!(t.resume && train_run_finished(t.out))) run_train(t);
+    publish(c, r);
+    const double wall = cost_of(work / "train_log.csv").wall_s;
+    done_wall.push_back(wall);
+    double mean = 0;
+    for (double w : done_wall) mean += w;
+    mean /= static_cast<double>(done_wall.size());
+    const double session = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("ablate: run %d/%d done: %s seed %llu, %s recorded (%s this call) -> %s; %d runs left, ETA %s\n",
+                i + 1, n, r.variant.c_str(), static_cast<unsigned long long>(r.seed), fmt_duration(wall).c_str(),
+                fmt_duration(session).c_str(), c.policy_dir(r).c_str(), static_cast<int>(todo.size()) - i - 1,
+                fmt_duration(mean * (static_cast<double>(todo.size()) - i - 1)).c_str());
+    std::fflush(stdout);
+  }
+}
+
+struct AblateEvalArgs {
+  std::string campaign, out, paper_table;
+  int episodes = -1, threads = 0;
+  bool plots = true;
+};
+
+void run_ablate_eval(const AblateEvalArgs& a) {
+  const policies::Campaign c = load_campaign_checked(a.campaign);
+  EvalArgs e;
+  e.policies = {"geometric"};
+  e.labels = {"classical control"};
+  e.scenarios = c.suite;
+  e.episodes = a.episodes > 0 ? a.episodes : (c.episodes > 0 ? c.episodes : -1);
+  e.threads = a.threads;
+  e.out = a.out;
+  e.paper_table = a.paper_table;
+  e.plots = a.plots;
+  e.command_line = "gear ablate eval --campaign " + a.campaign + " --out " + a.out +
+                   (a.episodes > 0 ? " --episodes " + std::to_string(a.episodes) : "") +
+                   (a.threads > 0 ? " --threads " + std::to_string(a.threads) : "") + (a.plots ? "" : " --no-plots");
+  struct Found {
+    policies::CampaignRun run;
+    std::string policy;
+  };
+  std::vector<Found> found;
+  std::vector<std::string> missing;
+  for (const std::string& v : c.variants) {
+    for (std::uint64_t s : c.seeds) {
+      const policies::CampaignRun r{v, s};
+      const std::string p = (fs::path(c.policy_dir(r)) / "policy").string();
+      if (fs::is_regular_file(p)) {
+        try {
+          policies::load_agent(p, v);  // a file of another variant fails now, not after hours
+        } catch (const std::exception& ex) {
+          throw std::runtime_error(c.path + ": variants: " + p + ": " + ex.what());
+        }
+        found.push_back({r, p});
+        e.policies.push_back(p);
+        e.labels.push_back(v + " seed " + std::to_string(s));
+      } else {
+        missing.push_back(v + " seed " + std::to_string(s));
+      }
+    }
+  }
+  if (found.empty()) throw std::runtime_error(c.path + ": no trained policy of the campaign yet (gear ablate train)");
+  std::printf("ablate eval: %zu of %zu policies trained", found.size(), found.size() + missing.size());
+  if (!missing.empty()) std::printf(" (missing: %zu)", missing.size());
+  std::printf("\n");
+  const reports::EvalReport report = evaluate(e, "ablate eval");
+
+  std::vector<reports::SeedRun> runs;
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    const reports::PolicyRecord& p = report.policies[i + 1];  // [0] is geometric
+    if (p.variant != found[i].run.variant) {
+      throw std::runtime_error(found[i].policy + ": holds variant " + p.variant + ", the campaign expects " +
+                               found[i].run.variant);
+    }
+    reports::SeedRun r{p.variant, found[i].run.seed, p.policy, p.policy_sha256, {}};
+    for (const auto& run : p.runs) r.metrics.insert(r.metrics.end(), run.metrics.begin(), run.metrics.end());
+    runs.push_back(std::move(r));
+  }
+  reports::Table1 table = reports::make_table1(runs, c.variants);
+  std::optional<reports::PaperTable> paper;
+  if (const auto path = reports::find_paper_table(a.paper_table)) paper = reports::load_paper_table(*path);
+  const reports::PaperTable* pp = paper ? &*paper : nullptr;
+  table.findings = reports::judge_claims(table, pp);
+
+  std::ostringstream prov;
+  prov << "## Provenance\n\n- Campaign `" << c.path << "` (sha256 " << c.sha256 << "), recipe `" << c.recipe
+       << "` (sha256 " << harness::sha256_file(c.recipe) << ")\n- Command: `" << report.command_line
+       << "`\n- git revision " << report.build.git_rev << ", " << report.threads << " threads, "
+       << report.env_steps << " env steps in " << report.wall_s << " s\n- Scenarios:";
+  for (const auto& s : report.scenarios) prov << " `" << s.path << "` (seed " << s.seed << ", " << s.episodes << " episodes, sha256 " << s.sha256.substr(0, 12) << "…)";
+  prov << "\n";
+  if (!missing.empty()) {
+    prov << "- Not trained yet (left out):";
+    for (const auto& m : missing) prov << " " << m << ";";
+    prov << "\n";
+  }
+  std::vector<std::pair<std::string, std::string>> extra = {
+      {"table1.md", reports::table1_markdown(table, pp, prov.str())},
+      {"table1.json", reports::table1_json(table, pp)}};
+  if (a.plots) extra.push_back({"plots/table1_success.png", reports::table1_chart_png(table, pp)});
+  write(report, e, extra);
+  std::printf("ablate eval: Table I across seeds in %s/table1.md\n", a.out.c_str());
+  for (const auto& f : table.findings) std::printf("  %-32s %s\n", reports::to_string(f.verdict), f.claim.c_str());
+}
+
+}  // namespace
+
+void add_ablate(CLI::App& app) {
+  auto* ablate = app.add_subcommand("ablate", "the Table I campaign: train every variant and seed, evaluate them all");
+  ablate->require_subcommand(1);
+
+  auto t = std::make_shared<AblateTrainArgs>();
+  auto* train = ablate->add_subcommand("train", "train every (variant, seed) of the campaign whose policy is missing");
+  train->add_option("--campaign", t->campaign, "campaign JSON (e.g. campaigns/table1.json)")->required();
+  train->add_option("--max-runs", t->max_runs, "stop after this many runs (default: all)")->check(CLI::PositiveNumber);
+  train->add_flag("--dry-run", t->dry_run, "list the runs to do and stop");
+  train->callback([t] { run_ablate_train(*t); });
+
+  auto e = std::make_shared<AblateEvalArgs>();
+  auto* eval = ablate->add_subcommand("eval", "evaluate the campaign's policies; Table I across seeds");
+  eval->add_option("--campaign", e->campaign, "campaign JSON (e.g. campaigns/table1.json)")->required();
+  eval->add_option("--out", e->out, "report directory (replaced as a whole on success)")->required();
+  eval->add_option("--episodes", e->episodes, "episodes per scenario (default: the campaign's)")
+      ->check(CLI::PositiveNumber);
+  eval->add_option("--threads", e->threads, "worker threads (default 0 = all cores)")->check(CLI::Range(0, 256));
+  eval->add_option("--paper-table", e->paper_table, "the paper's Table I JSON (default: searched)");
+  eval->add_flag("!--no-plots", e->plots, "skip the PNG figures");
+  eval->callback([e] { run_ablate_eval(*e); });
+}
+
+}  // namespace gear::cli

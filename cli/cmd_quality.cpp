@@ -1,0 +1,138 @@
+// gear quality: time-to-quality curves of training runs. Evaluates every policy snapshot a
+// run saved (`gear train --snapshots K`: DIR/snapshots/snap<k>.policy + .json with its
+// steps and wall seconds) on the given scenarios and writes, into --out (all or nothing),
+// time_to_quality.csv (run, k, steps, wall_s, success rate per scenario and their mean)
+// and time_to_quality.png (mean success rate against training wall seconds, one line per
+// run). Used to compare training recipes by cost (docs/training.md).
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "cli/commands.h"
+#include "cli/eval_run.h"
+#include "reports/quality_plot.h"
+
+namespace gear::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct QualityArgs {
+  std::vector<std::string> runs, labels, scenarios;
+  int episodes = 256, threads = 0;
+  std::string out;
+};
+
+void run_quality(const QualityArgs& a) {
+  if (!a.labels.empty() && a.labels.size() != a.runs.size())
+    throw std::runtime_error("--label: give one per --run (" + std::to_string(a.runs.size()) + ")");
+  if (fs::exists(a.out) && !fs::is_directory(a.out)) throw std::runtime_error("--out " + a.out + ": is a file");
+  if (fs::is_directory(a.out) && !fs::is_empty(a.out) && !fs::exists(fs::path(a.out) / "time_to_quality.csv"))
+    throw std::runtime_error("--out " + a.out + ": a non-empty directory that is not a time-to-quality report");
+  // every snapshot of every run, checked before the first episode
+  struct Snap {
+    int run = 0, k = 0;
+    long long steps = 0;
+    double wall_s = 0;
+    std::string policy;
+  };
+  std::vector<Snap> snaps;
+  for (std::size_t r = 0; r < a.runs.size(); ++r) {
+    const fs::path dir = fs::path(a.runs[r]) / "snapshots";
+    if (!fs::is_directory(dir)) throw std::runtime_error(dir.string() + ": no snapshots (gear train --snapshots K)");
+    for (const auto& e : fs::directory_iterator(dir)) {
+      if (e.path().extension() != ".json") continue;
+      std::ifstream in(e.path());
+      json j;
+      try {
+        j = json::parse(in);
+        Snap s{static_cast<int>(r), j.at("k").get<int>(), j.at("steps").get<long long>(), j.at("wall_s").get<double>(),
+               (dir / (e.path().stem().string() + ".policy")).string()};
+        if (!fs::is_regular_file(s.policy)) throw std::runtime_error("missing " + s.policy);
+        snaps.push_back(s);
+      } catch (const std::exception& ex) {
+        throw std::runtime_error(e.path().string() + ": " + ex.what());
+      }
+    }
+  }
+  std::sort(snaps.begin(), snaps.end(), [](const Snap& x, const Snap& y) {
+    return x.run != y.run ? x.run < y.run : x.k < y.k;
+  });
+  if (snaps.empty()) throw std::runtime_error("--run: no snapshots found");
+
+  std::ostringstream csv;
+  csv << "run,label,k,steps,wall_s";
+  for (const auto& s : a.scenarios) csv << "," << fs::path(s).stem().string() << "_success";
+  csv << ",mean_success\n";
+  std::vector<reports::QualityCurve> curves(a.runs.size());
+  for (std::size_t r = 0; r < a.runs.size(); ++r) curves[r].label = a.labels.empty() ? a.runs[r] : a.labels[r];
+  for (const Snap& s : snaps) {
+    EvalArgs e;
+    e.policies = {s.policy};
+    e.scenarios = a.scenarios;
+    e.episodes = a.episodes;
+    e.threads = a.threads;
+    e.record = 0;
+    e.plots = false;
+    e.command_line = "gear quality (snapshot " + s.policy + ")";
+    const reports::EvalReport rep = evaluate(e, "quality");
+    csv << a.runs[s.run] << "," << curves[s.run].label << "," << s.k << "," << s.steps << "," << s.wall_s;
+    double sum = 0;
+    for (const auto& run : rep.policies[0].runs) {
+      for (const auto& m : run.metrics) {
+        if (m.split != metrics::Split::all) continue;
+        csv << "," << m.success_rate;
+        sum += m.success_rate;
+      }
+    }
+    const double mean = sum / static_cast<double>(a.scenarios.size());
+    csv << "," << mean << "\n";
+    curves[s.run].wall_s.push_back(s.wall_s);
+    curves[s.run].mean_success.push_back(mean);
+    std::printf("quality: %s snapshot %d (%lld steps, %.0f s): mean success %.2f %%\n", curves[s.run].label.c_str(),
+                s.k, s.steps, s.wall_s, 100 * mean);
+    std::fflush(stdout);
+  }
+  // all or nothing: a staging directory beside --out, then rename
+  fs::path out = fs::path(a.out).lexically_normal();
+  if (out.filename().empty()) out = out.parent_path();  // "q/" -> "q"
+  const fs::path stage = out.parent_path() / ("." + out.filename().string() + ".tmp");
+  fs::remove_all(stage);
+  fs::create_directories(stage);
+  {
+    std::ofstream f(stage / "time_to_quality.csv", std::ios::binary);
+    f << csv.str();
+    if (!f) throw std::runtime_error("cannot write " + (stage / "time_to_quality.csv").string());
+  }
+  reports::write_quality_plot(curves, (stage / "time_to_quality.png").string());
+  fs::remove_all(out);
+  fs::rename(stage, out);
+  std::printf("wrote %s: time_to_quality.csv, time_to_quality.png\n", a.out.c_str());
+}
+
+}  // namespace
+
+void add_quality(CLI::App& app) {
+  auto a = std::make_shared<QualityArgs>();
+  auto* cmd = app.add_subcommand("quality", "time-to-quality curves: evaluate training runs' policy snapshots");
+  cmd->add_option("--run", a->runs, "training run directory with snapshots/ (repeat)")->required();
+  cmd->add_option("--label", a->labels, "legend label per --run");
+  cmd->add_option("--scenario", a->scenarios, "scenario files (e.g. scenarios/validation/*.json)")->required();
+  cmd->add_option("--episodes", a->episodes, "episodes per scenario and snapshot")->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--threads", a->threads, "worker threads (default 0 = all cores)")->check(CLI::Range(0, 256));
+  cmd->add_option("--out", a->out, "output directory (replaced as a whole on success)")->required();
+  cmd->callback([a] { run_quality(*a); });
+}
+
+}  // namespace gear::cli

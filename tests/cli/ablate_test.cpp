@@ -1,0 +1,120 @@
+// End-to-end tests of cli/cmd_ablate.cpp on a tiny campaign (the hover smoke config split
+// into two stages, two variants x two seeds, the smoke hover scenario): `ablate train`
+// trains what is missing, publishes each run with its TRAINING.md, resumes an interrupted
+// run to the uninterrupted policy and skips finished ones; `ablate eval` writes Table I
+// across seeds; a bad campaign or --out is refused with nothing trained or written.
+#include <nlohmann/json.hpp>
+
+#include "gear_cli.h"
+
+namespace {
+
+using namespace gear_cli_test;
+using nlohmann::json;
+
+class Ablate : public GearCli {
+ protected:
+  fs::path campaign(const json& patch = json::object()) {
+    json r = json::parse(slurp(kSrc + "/policies/configs/hover_smoke.json"));
+    r.erase("total_steps");
+    r["threads"] = 1;
+    r["checkpoint_every"] = 1;
+    r["stages"] = {{{"name", "base"}, {"total_steps", 8192}}, {{"name", "tune"}, {"total_steps", 8192}}};
+    std::ofstream(tmp / "recipe.json") << r.dump(2);
+    json c = {{"name", "tiny"},
+              {"variants", {"mlp-multihead-film", "emlp-multihead-film"}},
+              {"seeds", {1, 2}},
+              {"recipe", (tmp / "recipe.json").string()},
+              {"suite", {"scenarios/smoke/hover.json"}},
+              {"episodes", 16},
+              {"threads", 1},
+              {"policies_dir", (tmp / "policies").string()},
+              {"work_dir", (tmp / "work").string()}};
+    c.merge_patch(patch);
+    std::ofstream(tmp / "campaign.json") << c.dump(2);
+    return tmp / "campaign.json";
+  }
+};
+
+TEST_F(Ablate, TrainsWhatIsMissingResumesAndEvaluatesAcrossSeeds) {
+  const fs::path c = campaign();
+  const GearRun first = gear("ablate train --campaign '" + c.string() + "' --max-runs 1");
+  ASSERT_EQ(first.rc, 0) << first.err;
+  EXPECT_NE(first.out.find("4 runs (2 variants x 2 seeds), 0 done, 4 to train"), std::string::npos) << first.out;
+  EXPECT_NE(first.out.find("3 runs left, ETA"), std::string::npos) << first.out;
+  const fs::path p1 = tmp / "policies/mlp-multihead-film/seed1";  // seed-major: first variant, first seed
+  for (const char* f : {"policy", "config.json", "train_log.csv", "TRAINING.md"}) EXPECT_TRUE(fs::exists(p1 / f)) << f;
+  EXPECT_FALSE(fs::exists(tmp / "policies/emlp-multihead-film/seed1"));
+  const std::string md = slurp(p1 / "TRAINING.md");
+  EXPECT_NE(md.find("--seed 1"), std::string::npos) << md;
+  EXPECT_NE(md.find("16384 env steps"), std::string::npos) << md;
+
+  // the next run is interrupted inside its second stage (its policy files gone, the
+  // checkpoint kept); the campaign resumes it to the policy an uninterrupted run gives
+  const fs::path w = tmp / "work/emlp-multihead-film/seed1";
+  const GearRun direct = gear("train --variant emlp-multihead-film --config '" + (tmp / "recipe.json").string() +
+                              "' --seed 1 --threads 1 --out '" + w.string() + "'");
+  ASSERT_EQ(direct.rc, 0) << direct.err;
+  const std::string want = slurp(w / "policy");
+  fs::remove(w / "policy");
+  fs::remove(w / "stages/1-tune/policy");
+  const GearRun rest = gear("ablate train --campaign '" + c.string() + "'");
+  ASSERT_EQ(rest.rc, 0) << rest.err;
+  EXPECT_NE(rest.out.find("1 done, 3 to train"), std::string::npos) << rest.out;
+  EXPECT_NE(rest.out.find("resumes " + w.string()), std::string::npos) << rest.out;
+  EXPECT_EQ(slurp(tmp / "policies/emlp-multihead-film/seed1/policy"), want);
+  for (const char* v : {"mlp-multihead-film", "emlp-multihead-film"})
+    for (const char* s : {"seed1", "seed2"}) EXPECT_TRUE(fs::exists(tmp / "policies" / v / s / "policy")) << v << s;
+
+  const GearRun again = gear("ablate train --campaign '" + c.string() + "'");
+  ASSERT_EQ(again.rc, 0) << again.err;
+  EXPECT_NE(again.out.find("4 done, 0 to train"), std::string::npos) << again.out;
+
+  const fs::path rep = tmp / "report";
+  const GearRun ev = gear("ablate eval --campaign '" + c.string() + "' --out '" + rep.string() + "' --no-plots");
+  ASSERT_EQ(ev.rc, 0) << ev.err;
+  const std::string t1 = slurp(rep / "table1.md");
+  EXPECT_NE(t1.find("| **mlp-multihead-film** | 2 |"), std::string::npos) << t1;
+  EXPECT_NE(t1.find("| **emlp-multihead-film** | 2 |"), std::string::npos) << t1;
+  EXPECT_NE(t1.find("## Findings"), std::string::npos);
+  EXPECT_NE(t1.find("| emlp-multihead-film | 2 |"), std::string::npos);  // per-seed row
+  const json j = json::parse(slurp(rep / "table1.json"));
+  EXPECT_EQ(j["runs"].size(), 4u);
+  const json res = json::parse(slurp(rep / "results.json"));
+  EXPECT_EQ(res["policies"].size(), 5u);  // geometric + 4
+}
+
+TEST_F(Ablate, RefusesABadCampaignOrOutWritingNothing) {
+  const GearRun unknown = gear("ablate train --campaign '" + campaign({{"variants", {"nope"}}}).string() + "'");
+  EXPECT_EQ(unknown.rc, 1);
+  EXPECT_NE(unknown.err.find("gear: error: " + (tmp / "campaign.json").string() + ": variants[0]"), std::string::npos)
+      << unknown.err;
+  EXPECT_FALSE(fs::exists(tmp / "work"));
+  EXPECT_FALSE(fs::exists(tmp / "policies"));
+
+  const GearRun recipe = gear("ablate train --campaign '" + campaign({{"recipe", "nope.json"}}).string() + "'");
+  EXPECT_EQ(recipe.rc, 1);
+  EXPECT_NE(recipe.err.find("recipe: no such file"), std::string::npos) << recipe.err;
+
+  const GearRun dup = gear("ablate train --campaign '" + campaign({{"seeds", {2, 2}}}).string() + "'");
+  EXPECT_EQ(dup.rc, 1);
+  EXPECT_NE(dup.err.find("seeds[1]"), std::string::npos) << dup.err;
+
+  const GearRun empty = gear("ablate eval --campaign '" + campaign({{"seeds", json::array()}}).string() +
+                             "' --out '" + (tmp / "r").string() + "'");
+  EXPECT_EQ(empty.rc, 1);
+  EXPECT_NE(empty.err.find("seeds: the list is empty"), std::string::npos) << empty.err;
+  EXPECT_FALSE(fs::exists(tmp / "r"));
+
+  // an --out that is not a report directory: refused before any episode
+  const fs::path c = campaign();
+  ASSERT_EQ(gear("ablate train --campaign '" + c.string() + "' --max-runs 1").rc, 0);
+  fs::create_directories(tmp / "notreport");
+  std::ofstream(tmp / "notreport/keep.txt") << "mine";
+  const GearRun out = gear("ablate eval --campaign '" + c.string() + "' --out '" + (tmp / "notreport").string() + "'");
+  EXPECT_EQ(out.rc, 1);
+  EXPECT_NE(out.err.find((tmp / "notreport").string()), std::string::npos) << out.err;
+  EXPECT_EQ(slurp(tmp / "notreport/keep.txt"), "mine");
+}
+
+}  // namespace
