@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "cli/text_file.h"
 #include "cli/eval_run.h"
 #include "cli/train_run.h"
 #include "harness/sha256.h"
@@ -44,20 +45,6 @@ policies::Campaign load_campaign_checked(const std::string& path) {
   } catch (const policies::CampaignError& e) {
     throw std::runtime_error(e.what());
   }
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw std::runtime_error(p.string() + ": cannot open");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void write_text(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
-  if (!out) throw std::runtime_error("cannot write " + p.string());
 }
 
 // what a train_log.csv says about the compute a run spent
@@ -106,8 +93,9 @@ std::string training_md(const policies::Campaign& c, const policies::CampaignRun
   md << "# " << r.variant << " seed " << r.seed << " — how `policy` was made\n\n"
      << "Trained by the campaign `" << c.path << "` (" << c.name << ", sha256 " << c.sha256.substr(0, 12)
      << "…) with the recipe `" << c.recipe << "` (sha256 "
-     << rec.value("config_sha256", std::string("?")).substr(0, 12)
-     << "…), the same for every variant, at git revision " << rec.value("git_rev", std::string("?")) << ":\n\n"
+     << (rec.contains("config_sha256") ? rec["config_sha256"].get<std::string>().substr(0, 12) + "…, at the start"
+                                       : harness::sha256_file(c.recipe).substr(0, 12) + "…, at publication")
+     << "), the same for every variant, at git revision " << rec.value("git_rev", std::string("?")) << ":\n\n"
      << "```bash\nbuild/gear ablate train --campaign " << c.path << "\n# which runs, for this policy:\n"
      << "build/gear train --variant " << r.variant << " --config " << c.recipe << " --seed " << r.seed
      << " --threads " << c.threads << " --out " << c.work_run_dir(r) << "\n```\n\n";

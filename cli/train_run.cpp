@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "cli/text_file.h"
 #include "harness/sha256.h"
 #include "policies/agent.h"
 #include "policies/train_config.h"
@@ -102,20 +103,6 @@ class Progress {
   std::string label_;
   bool tty_;
 };
-
-void write_text(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
-  if (!out) throw std::runtime_error("cannot write " + p.string());
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw std::runtime_error(p.string() + ": cannot open");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 json read_json(const fs::path& p) {
   try {

@@ -48,7 +48,7 @@ json row_json(const TrainLogRow& r) {
           {"lr", num(r.lr)},          {"curriculum", num(r.curriculum)}, {"policy_loss", num(r.policy_loss)},
           {"value_loss", num(r.value_loss)}, {"entropy", num(r.entropy)}, {"kl", num(r.kl)},
           {"clip_frac", num(r.clip_frac)},   {"grad_norm", num(r.grad_norm)},
-          {"action_std", num(r.action_std)}, {"ret", arr(r.ret)}, {"success", arr(r.success)},
+          {"action_std", num(r.action_std)}, {"guide_loss", num(r.guide_loss)}, {"ret", arr(r.ret)}, {"success", arr(r.success)},
           {"length", arr(r.length)},         {"error", arr(r.error)}, {"episodes", arr(r.episodes)}};
 }
 
@@ -70,6 +70,8 @@ TrainLogRow row_from_json(const json& j) {
   r.clip_frac = num(j.at("clip_frac"));
   r.grad_norm = num(j.at("grad_norm"));
   r.action_std = num(j.at("action_std"));
+  // absent from checkpoints written before it was saved: those rows had it lost anyway
+  r.guide_loss = j.contains("guide_loss") ? num(j.at("guide_loss")) : 0.0;
   arr(j.at("ret"), r.ret);
   arr(j.at("success"), r.success);
   arr(j.at("length"), r.length);
@@ -123,7 +125,7 @@ void Trainer::save_checkpoint(const std::string& dir) const {
                 {"rollout_s", a.rollout_s},   {"update_s", a.update_s},   {"cpu_s", a.cpu_s},  {"policy", a.policy},
                 {"value", a.value},           {"entropy", a.entropy},     {"kl", a.kl},
                 {"clip_frac", a.clip_frac},   {"grad_norm", a.grad_norm}, {"action_std", a.action_std},
-                {"episodes", arr(a.episodes)}, {"ret", arr(a.ret)},       {"success", arr(a.success)},
+                {"guide", a.guide},           {"episodes", arr(a.episodes)}, {"ret", arr(a.ret)},       {"success", arr(a.success)},
                 {"length", arr(a.length)},    {"error", arr(a.error)}};
   json rows = json::array();
   for (const TrainLogRow& r : log_) rows.push_back(row_json(r));
@@ -195,6 +197,7 @@ std::unique_ptr<Trainer> Trainer::resume(const TrainConfig& config, const std::s
     acc.clip_frac = a.at("clip_frac").get<double>();
     acc.grad_norm = a.at("grad_norm").get<double>();
     acc.action_std = a.at("action_std").get<double>();
+    acc.guide = a.contains("guide") ? a.at("guide").get<double>() : 0.0;
     arr(a.at("episodes"), acc.episodes);
     arr(a.at("ret"), acc.ret);
     arr(a.at("success"), acc.success);

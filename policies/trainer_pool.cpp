@@ -3,12 +3,25 @@
 
 #include <stdexcept>
 #include <string>
+#include <system_error>
 
 namespace gear::policies {
 
 WorkerPool::WorkerPool(int threads) : size_(threads) {
   if (threads < 1) throw std::invalid_argument("WorkerPool: threads must be >= 1, got " + std::to_string(threads));
-  for (int k = 1; k < threads; ++k) threads_.emplace_back([this, k] { loop(k); });
+  try {
+    for (int k = 1; k < threads; ++k) threads_.emplace_back([this, k] { loop(k); });
+  } catch (const std::system_error& e) {
+    // the destructor does not run for a half-built pool: stop and join what did start
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      stop_ = true;
+    }
+    start_cv_.notify_all();
+    for (auto& t : threads_) t.join();
+    throw std::runtime_error("cannot start " + std::to_string(threads) + " worker threads (" +
+                             std::to_string(threads_.size() + 1) + " did): " + e.what());
+  }
 }
 
 WorkerPool::~WorkerPool() {

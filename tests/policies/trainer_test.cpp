@@ -138,12 +138,15 @@ TEST(Trainer, SameSeedSameThreadsSameRows) {
 }
 
 TEST(Trainer, ResumeGivesTheUninterruptedRows) {
-  const TrainConfig c = tiny_config();
+  TrainConfig c = tiny_config();
+  c.guide.coef = 2.0;  // guidance on: its loss column must survive the checkpoint too
+  c.guide.until = 2.0;
   const std::string dir = std::string(GEAR_BINARY_DIR) + "/trainer_test_ckpt";
   std::filesystem::remove_all(dir);
 
   auto whole = fresh(c);
   while (!whole->done()) whole->iterate();  // 6 iterations, segments at 0, 2, 4
+  ASSERT_GT(whole->log()[0].guide_loss, 0.0);
 
   auto part = fresh(c);
   part->iterate();
