@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "harness/json_limits.h"
 #include "harness/scenario.h"
 #include "harness/sha256.h"
 
@@ -33,7 +34,7 @@ class Reader {
   [[noreturn]] void fail(const std::string& key, const json* value,
                          const std::string& expected) const {
     std::string msg = file_ + ": key '" + key + "'";
-    if (value) msg += " = " + value->dump();
+    if (value) msg += " = " + json_excerpt(*value);
     msg += ": " + expected;
     throw ScenarioError(msg);
   }
@@ -135,6 +136,7 @@ ScalarLimits scalar_limits(Task t) {
 Scenario parse_scenario(const std::string& text, const std::string& path) {
   const Reader rd(path);
   json j;
+  if (const auto deep = json_depth_error(text)) throw ScenarioError(path + ": not accepted: " + *deep);
   try {
     j = json::parse(text);
   } catch (const json::parse_error& e) {

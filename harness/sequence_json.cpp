@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "harness/json_limits.h"
 #include "harness/sequence.h"
 #include "harness/sha256.h"
 #include "physics/quad_params.h"
@@ -32,7 +33,7 @@ class Reader {
   [[noreturn]] void fail(const std::string& key, const json* value,
                          const std::string& expected) const {
     std::string msg = file_ + ": " + key;
-    if (value) msg += " = " + value->dump();
+    if (value) msg += " = " + json_excerpt(*value);
     throw SequenceError(msg + ": " + expected);
   }
 
@@ -243,6 +244,7 @@ SequenceStep read_step(const Reader& rd, const json& j, int index) {
 Sequence parse_sequence(const std::string& text, const std::string& path) {
   const Reader rd(path);
   json j;
+  if (const auto deep = json_depth_error(text)) throw SequenceError(path + ": not accepted: " + *deep);
   try {
     j = json::parse(text);
   } catch (const json::parse_error& e) {

@@ -16,6 +16,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "harness/json_limits.h"
 #include "metrics/regression.h"
 
 namespace gear::metrics {
@@ -46,10 +47,10 @@ const json& need(const std::string& path, const std::string& where, const json& 
 
 std::vector<std::string> string_list(const std::string& path, const std::string& key,
                                      const json& j) {
-  if (!j.is_array()) fail(path, key, "expected a list of strings, got " + j.dump());
+  if (!j.is_array()) fail(path, key, "expected a list of strings, got " + harness::json_excerpt(j));
   std::vector<std::string> out;
   for (const auto& s : j) {
-    if (!s.is_string()) fail(path, key, "expected a string, got " + s.dump());
+    if (!s.is_string()) fail(path, key, "expected a string, got " + harness::json_excerpt(s));
     out.push_back(s.get<std::string>());
   }
   return out;
@@ -57,7 +58,7 @@ std::vector<std::string> string_list(const std::string& path, const std::string&
 
 int count(const std::string& path, const std::string& key, const json& j) {
   if (!j.is_number_integer() || j.get<long long>() < 0 || j.get<long long>() > 1 << 30)
-    fail(path, key, "expected an integer in [0, 2^30], got " + j.dump());
+    fail(path, key, "expected an integer in [0, 2^30], got " + harness::json_excerpt(j));
   return j.get<int>();
 }
 
@@ -65,7 +66,7 @@ Split split_from(const std::string& path, const std::string& key, const json& j)
   if (j.is_string())
     for (Split s : kAllSplits)
       if (to_string(s) == j.get<std::string>()) return s;
-  fail(path, key, "expected one of \"id\", \"ood\", \"all\", got " + j.dump());
+  fail(path, key, "expected one of \"id\", \"ood\", \"all\", got " + harness::json_excerpt(j));
 }
 
 }  // namespace
@@ -73,18 +74,22 @@ Split split_from(const std::string& path, const std::string& key, const json& j)
 Baseline load_baseline(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open baseline file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (const auto deep = harness::json_depth_error(text.str()))
+    throw std::runtime_error(path + ": not accepted: " + *deep);
   json j;
   try {
-    j = json::parse(in);
+    j = json::parse(text.str());
   } catch (const json::parse_error& e) {
     throw std::runtime_error(path + ": not valid JSON: " + e.what());
   }
   if (!j.is_object()) fail(path, "(top level)", "expected an object");
   only_keys(path, "", j, {"format", "version", "scenarios", "policies", "entries", "note"});
   if (need(path, "", j, "format") != "gear-baseline")
-    fail(path, "format", "expected \"gear-baseline\", got " + j["format"].dump());
+    fail(path, "format", "expected \"gear-baseline\", got " + harness::json_excerpt(j["format"]));
   if (need(path, "", j, "version") != kVersion)
-    fail(path, "version", "expected " + std::to_string(kVersion) + ", got " + j["version"].dump());
+    fail(path, "version", "expected " + std::to_string(kVersion) + ", got " + harness::json_excerpt(j["version"]));
   if (j.contains("note") && !j["note"].is_string()) fail(path, "note", "expected a string");
 
   Baseline b;
@@ -101,13 +106,13 @@ Baseline load_baseline(const std::string& path) {
     only_keys(path, where, e, {"policy", "task", "split", "episodes", "successes", "success_rate"});
     BaselineEntry be;
     const json& pol = need(path, where, e, "policy");
-    if (!pol.is_string()) fail(path, where + "policy", "expected a string, got " + pol.dump());
+    if (!pol.is_string()) fail(path, where + "policy", "expected a string, got " + harness::json_excerpt(pol));
     be.policy = pol.get<std::string>();
     bool listed = false;
     for (const auto& p : b.policies) listed = listed || p == be.policy;
     if (!listed) fail(path, where + "policy", "\"" + be.policy + "\" is not in \"policies\"");
     const json& task = need(path, where, e, "task");
-    if (!task.is_string()) fail(path, where + "task", "expected a string, got " + task.dump());
+    if (!task.is_string()) fail(path, where + "task", "expected a string, got " + harness::json_excerpt(task));
     try {
       be.task = harness::task_from_string(task.get<std::string>());
     } catch (const std::invalid_argument& err) {

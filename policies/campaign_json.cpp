@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "harness/json_limits.h"
 #include "harness/scenario.h"
 #include "harness/sha256.h"
 #include "policies/agent.h"
@@ -23,10 +24,7 @@ using nlohmann::json;
   throw CampaignError(file + ": " + key + ": " + what);
 }
 
-std::string excerpt(const json& v) {
-  std::string s = v.dump();
-  return s.size() > 60 ? s.substr(0, 60) + "..." : s;
-}
+std::string excerpt(const json& v) { return harness::json_excerpt(v, 60); }
 
 std::vector<std::string> strings(const json& j, const std::string& key, const std::string& file) {
   if (!j.contains(key)) fail(file, key, "required");
@@ -64,6 +62,7 @@ Campaign load_campaign(const std::string& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   json j;
+  if (const auto deep = harness::json_depth_error(ss.str())) throw CampaignError(path + ": not accepted: " + *deep);
   try {
     j = json::parse(ss.str());
   } catch (const json::parse_error& e) {

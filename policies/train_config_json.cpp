@@ -5,6 +5,7 @@
 #include <set>
 #include <sstream>
 
+#include "harness/json_limits.h"
 #include "physics/quad_params.h"
 #include "policies/train_config.h"
 
@@ -43,7 +44,7 @@ class Obj {
   }
   void integer64(const std::string& key, long long& out, long long lo, long long hi) {
     if (const json* v = find(key)) {
-      if (!v->is_number_integer()) fail(key_path(key), "must be an integer, got " + v->dump());
+      if (!v->is_number_integer()) fail(key_path(key), "must be an integer, got " + harness::json_excerpt(*v));
       const long long x = v->get<long long>();
       if (x < lo || x > hi) {
         fail(key_path(key), "value " + std::to_string(x) + " outside [" + std::to_string(lo) + ", " +
@@ -54,13 +55,13 @@ class Obj {
   }
   void boolean(const std::string& key, bool& out) {
     if (const json* v = find(key)) {
-      if (!v->is_boolean()) fail(key_path(key), "must be true or false, got " + v->dump());
+      if (!v->is_boolean()) fail(key_path(key), "must be true or false, got " + harness::json_excerpt(*v));
       out = v->get<bool>();
     }
   }
   void string(const std::string& key, std::string& out) {
     if (const json* v = find(key)) {
-      if (!v->is_string()) fail(key_path(key), "must be a string, got " + v->dump());
+      if (!v->is_string()) fail(key_path(key), "must be a string, got " + harness::json_excerpt(*v));
       out = v->get<std::string>();
     }
   }
@@ -85,7 +86,7 @@ class Obj {
   }
 
   double as_number(const json& v, const std::string& where, double lo, double hi) const {
-    if (!v.is_number()) fail(where, "must be a number, got " + v.dump());
+    if (!v.is_number()) fail(where, "must be a number, got " + harness::json_excerpt(v));
     const double x = v.get<double>();
     if (!(x >= lo && x <= hi)) {
       std::ostringstream os;
@@ -128,7 +129,7 @@ void read_commands(Obj& o, std::array<harness::CommandRange, harness::kTaskCount
     const json* v = o.find(name);
     if (!v) continue;
     const std::string where = o.key_path(name);
-    if (!v->is_array() || v->size() != 2) o.fail(where, "must be [lo, hi], got " + v->dump());
+    if (!v->is_array() || v->size() != 2) o.fail(where, "must be [lo, hi], got " + harness::json_excerpt(*v));
     const double lo = o.as_number((*v)[0], where + "[0]", -100, 100);
     const double hi = o.as_number((*v)[1], where + "[1]", -100, 100);
     if (lo > hi) o.fail(where, "lo " + (*v)[0].dump() + " > hi " + (*v)[1].dump());
@@ -265,6 +266,7 @@ const char* schedule_name(LrSchedule s) {
 TrainConfig train_config_from_json_text(const std::string& text, const std::string& source,
                                         const std::string& key_prefix) {
   json j;
+  if (const auto deep = harness::json_depth_error(text)) throw TrainConfigError(source + ": not accepted: " + *deep);
   try {
     j = json::parse(text);
   } catch (const json::parse_error& e) {

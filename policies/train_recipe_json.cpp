@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "harness/json_limits.h"
 #include "policies/train_recipe.h"
 
 namespace gear::policies {
@@ -31,6 +32,7 @@ void reject_nulls(const json& j, const std::string& path, const std::string& sou
 
 TrainRecipe train_recipe_from_json_text(const std::string& text, const std::string& source) {
   json j;
+  if (const auto deep = harness::json_depth_error(text)) throw TrainConfigError(source + ": not accepted: " + *deep);
   try {
     j = json::parse(text);
   } catch (const json::parse_error& e) {
@@ -44,7 +46,7 @@ TrainRecipe train_recipe_from_json_text(const std::string& text, const std::stri
   r.staged = true;
   const json stages = j["stages"];
   j.erase("stages");
-  if (!stages.is_array()) fail(source, "stages", "must be a list of stage objects, got " + stages.dump().substr(0, 80));
+  if (!stages.is_array()) fail(source, "stages", "must be a list of stage objects, got " + harness::json_excerpt(stages));
   if (stages.empty()) fail(source, "stages", "the list is empty (give at least one stage)");
   if (j.contains("total_steps")) {
     fail(source, "total_steps", "set per stage (stages[i].total_steps) when a stages list is given");
@@ -64,7 +66,7 @@ TrainRecipe train_recipe_from_json_text(const std::string& text, const std::stri
     if (!names.insert(name).second) fail(source, at + ".name", "\"" + name + "\" names two stages");
     if (!s.contains("total_steps")) fail(source, at + ".total_steps", "required: the stage's env steps");
     if (!s["total_steps"].is_number_integer() || s["total_steps"].get<long long>() <= 0) {
-      fail(source, at + ".total_steps", "must be a positive integer, got " + s["total_steps"].dump());
+      fail(source, at + ".total_steps", "must be a positive integer, got " + harness::json_excerpt(s["total_steps"]));
     }
     for (const char* key : {"seed", "threads"}) {
       if (s.contains(key)) fail(source, at + "." + key, "set once for the run, at the top level");

@@ -2,9 +2,11 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <stdexcept>
 #include <system_error>
 
+#include "harness/json_limits.h"
 #include "reports/paper_table.h"
 
 namespace gear::reports {
@@ -20,9 +22,13 @@ const PaperRow* PaperTable::find(const std::string& variant) const {
 PaperTable load_paper_table(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open the paper table");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (const auto deep = harness::json_depth_error(text.str()))
+    throw std::runtime_error(path + ": not accepted: " + *deep);
   json j;
   try {
-    j = json::parse(in);
+    j = json::parse(text.str());
   } catch (const json::parse_error& e) {
     throw std::runtime_error(path + ": not valid JSON: " + e.what());
   }
@@ -47,7 +53,7 @@ PaperTable load_paper_table(const std::string& path) {
       const json& v = r[key];
       if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() ||
           !v[2].is_number())
-        fail(where + "." + key, "expected [success_rate_pct, scd, error], got " + v.dump());
+        fail(where + "." + key, "expected [success_rate_pct, scd, error], got " + harness::json_excerpt(v));
       row.task[static_cast<int>(task)] = {true, v[0].get<double>(), v[1].get<double>(),
                                           v[2].get<double>()};
     }

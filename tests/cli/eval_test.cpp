@@ -44,6 +44,33 @@ TEST_F(Eval, MalformedScenarioLeavesOutUntouched) {
   EXPECT_EQ(entries(tmp), 2u);  // out/ and the bad scenario: nothing staged or left over
 }
 
+// deeply nested or huge JSON: one short error line, no crash (eval's scenario, fly's sequence)
+TEST_F(Eval, DeepOrHugeJsonGivesAShortErrorNotACrash) {
+  const fs::path out = earlier_results();
+  const fs::path deep = tmp / "deep.json";
+  std::ofstream(deep) << std::string(100000, '[');
+  for (const std::string& cmd : {"eval --policy geometric --scenario '" + deep.string() + "' --out '" + out.string() + "'",
+                                 "fly --policy geometric --sequence '" + deep.string() + "' --out '" +
+                                     (tmp / "fly").string() + "'"}) {
+    const GearRun r = gear(cmd);
+    EXPECT_EQ(r.rc, 1) << cmd << "\n" << r.err;
+    EXPECT_NE(r.err.find(deep.string() + ": not accepted: nesting deeper than 64"), std::string::npos) << r.err;
+    EXPECT_LT(r.err.size(), 400u);
+  }
+  // a valid scenario whose "episodes" is a list of 200,000 numbers: the message stays short
+  json sc = json::parse(slurp(kSrc + "/scenarios/smoke/hover.json"));
+  sc["episodes"] = json::array();
+  for (int i = 0; i < 200000; ++i) sc["episodes"].push_back(i);
+  const fs::path huge = tmp / "huge.json";
+  std::ofstream(huge) << sc.dump();
+  const GearRun r = gear("eval --policy geometric --scenario '" + huge.string() + "' --out '" + out.string() + "'");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("episodes"), std::string::npos) << r.err.substr(0, 400);
+  EXPECT_LT(r.err.size(), 400u) << r.err.substr(0, 400);
+  EXPECT_EQ(slurp(out / "results.json"), "{\"earlier\": true}\n");
+  EXPECT_FALSE(fs::exists(tmp / "fly"));
+}
+
 TEST_F(Eval, MissingAndCorruptPolicyLeaveOutUntouched) {
   const fs::path out = tmp / "fresh";
   GearRun r = gear("eval --policy '" + (tmp / "nope.policy").string() +

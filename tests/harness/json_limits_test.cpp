@@ -1,0 +1,37 @@
+// Tests of harness/json_limits.cpp: the depth bound on raw text (brackets in strings do not
+// count) and short excerpts of any value.
+#include "harness/json_limits.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace gear::harness {
+namespace {
+
+TEST(JsonLimits, DepthIsBoundedBeforeParsing) {
+  EXPECT_FALSE(json_depth_error(std::string(kMaxJsonDepth, '[') + std::string(kMaxJsonDepth, ']')));
+  const auto deep = json_depth_error(std::string(100000, '['));
+  ASSERT_TRUE(deep);
+  EXPECT_NE(deep->find("nesting deeper than 64 levels at byte 64"), std::string::npos) << *deep;
+  EXPECT_TRUE(json_depth_error("{\"a\": " + std::string(65, '{')));
+  // brackets inside strings, escaped quotes included, are text
+  EXPECT_FALSE(json_depth_error("{\"k\": \"" + std::string(1000, '[') + "\\\"" + std::string(1000, '{') + "\"}"));
+  EXPECT_FALSE(json_depth_error(R"({"a": [1, 2, {"b": "]]]"}]})"));
+}
+
+TEST(JsonLimits, ExcerptsStayShort) {
+  nlohmann::json big = nlohmann::json::array();
+  for (int i = 0; i < 1000000; ++i) big.push_back(i);
+  EXPECT_EQ(json_excerpt(big), "a list of 1000000 values");
+  nlohmann::json obj;
+  for (int i = 0; i < 20; ++i) obj["k" + std::to_string(i)] = i;
+  EXPECT_EQ(json_excerpt(obj), "an object of 20 keys");
+  const std::string s = json_excerpt(std::string(500, 'x'));
+  EXPECT_EQ(s.size(), 83u);
+  EXPECT_EQ(s.substr(80), "...");
+  EXPECT_EQ(json_excerpt(3.5), "3.5");
+}
+
+}  // namespace
+}  // namespace gear::harness
