@@ -12,6 +12,10 @@
 
 namespace gear::reports {
 
+// the most frames one render writes (30 min of flight at 50 fps): a longer flight log is
+// refused before anything is written
+inline constexpr long long kMaxRenderFrames = 90000;
+
 struct RenderOptions {
   int width = 1280, height = 720;  // pixels
   double fps = 50;                 // frames per second of flight time

@@ -88,6 +88,16 @@ TEST(RenderFlight, BadOptionsWriteNothing) {
   o.fps = 0;
   EXPECT_THROW(render_flight(circle_flight(0.2), o, dir.string()), RenderError);
   EXPECT_THROW(render_flight({}, RenderOptions{}, dir.string()), RenderError);
+  // a log that spans 10^9 s (two samples) is refused before any frame, not overflowed
+  std::vector<harness::FlightSample> long_log = circle_flight(0.02);
+  long_log.back().t_s = 1e9;
+  o.fps = 50;
+  try {
+    render_flight(long_log, o, dir.string());
+    ADD_FAILURE() << "a 1e9 s log rendered";
+  } catch (const RenderError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than the 90000 frames"), std::string::npos) << e.what();
+  }
   EXPECT_FALSE(fs::exists(dir));
 }
 
