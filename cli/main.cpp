@@ -1,4 +1,5 @@
-// gear: one executable, one subcommand per job. Errors print one clear line and exit 1.
+// gear: one executable, one subcommand per job. Errors print one clear line "gear: error: ..."
+// and exit 1 (bad input, failures) or 2 (usage: unknown subcommand or flag, malformed value).
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
@@ -25,8 +26,12 @@ int main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
+  } catch (const CLI::Success& e) {
+    return app.exit(e);  // --help, --version: CLI11 prints them, exit 0
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // a usage error: one line in the house format, exit 2 (runtime errors exit 1)
+    std::cerr << "gear: error: " << e.what() << " (gear --help, or gear SUBCOMMAND --help)\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "gear: error: " << e.what() << "\n";
     return 1;

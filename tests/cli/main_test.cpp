@@ -1,0 +1,33 @@
+// End-to-end tests of cli/main.cpp's conventions: usage errors (unknown subcommand or
+// flag, a malformed value) print one "gear: error:" line and exit 2; --help and --version
+// exit 0; runtime errors exit 1.
+#include "gear_cli.h"
+
+namespace {
+
+using namespace gear_cli_test;
+
+class Main : public GearCli {};
+
+TEST_F(Main, UsageErrorsExitTwoWithOneLine) {
+  for (const std::string& args : {std::string("nosuch"), std::string("eval --episodes abc --policy geometric "
+                                                                      "--scenario scenarios/smoke/hover.json --out x"),
+                                  std::string("train --threads 1000 --variant mlp-film --out x")}) {
+    const GearRun r = gear(args);
+    EXPECT_EQ(r.rc, 2) << args << "\n" << r.err;
+    EXPECT_EQ(r.err.rfind("gear: error: ", 0), 0u) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(kSrc + "/x"));
+}
+
+TEST_F(Main, HelpAndVersionExitZeroRuntimeErrorsOne) {
+  EXPECT_EQ(gear("--help").rc, 0);
+  EXPECT_EQ(gear("--version").rc, 0);
+  EXPECT_EQ(gear("train --help").rc, 0);
+  const GearRun r = gear("eval --policy geometric --scenario nope.json --out '" + (tmp / "o").string() + "'");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_EQ(r.err.rfind("gear: error: ", 0), 0u) << r.err;
+}
+
+}  // namespace
