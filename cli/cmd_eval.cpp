@@ -30,6 +30,7 @@
 #include "metrics/task_metrics.h"
 #include "policies/agent.h"
 #include "reports/eval_report.h"
+#include "reports/paper_table.h"
 #include "reports/report_writer.h"
 #include "reports/results_json.h"
 
@@ -156,6 +157,10 @@ reports::EvalReport evaluate(const EvalArgs& a, const std::string& sub) {
     labels.insert(label);
   }
   if (!a.out.empty()) reports::check_out_dir(a.out);  // "" : the caller writes nothing
+  // the paper table is read when the report is written: a bad --paper-table fails now
+  if (!a.paper_table.empty()) {
+    if (const auto path = reports::find_paper_table(a.paper_table)) reports::load_paper_table(*path);
+  }
 
   reports::EvalReport report;
   report.started_utc = utc_now();

@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -59,6 +60,21 @@ void check_out_dir(const std::string& dir) {
   if (dir.empty()) throw std::runtime_error("--out: no output directory given");
   const fs::path p = normalised(dir);
   std::error_code ec;
+  // replacing the working directory (or a folder above it) would pull the caller's files away
+  const fs::path cwd = fs::weakly_canonical(fs::current_path(ec), ec), target = fs::weakly_canonical(p, ec);
+  if (!target.empty() && !cwd.empty()) {
+    const auto [t_end, c_it] = std::mismatch(target.begin(), target.end(), cwd.begin(), cwd.end());
+    if (t_end == target.end())
+      throw std::runtime_error(dir + ": --out is the working directory or a folder above it (give a report folder)");
+  }
+  // a parent that is a file, or a path that cannot be created, fails now, not after the run
+  for (fs::path up = p.parent_path(); !up.empty(); up = up.parent_path()) {
+    if (fs::exists(up, ec)) {
+      if (!fs::is_directory(up, ec)) throw std::runtime_error(dir + ": --out: " + up.string() + " is not a directory");
+      break;
+    }
+    if (up == up.parent_path()) break;
+  }
   if (!fs::exists(p, ec)) return;
   if (!fs::is_directory(p, ec))
     throw std::runtime_error(dir + ": --out exists and is not a directory");

@@ -107,6 +107,26 @@ TEST_F(Eval, RefusesAForeignOutputDirectory) {
   EXPECT_EQ(entries(mine), 1u);
 }
 
+// refused before the first episode: --out . (the working directory), --out under a file,
+// a missing --paper-table (a full-suite run would otherwise fail only after the episodes)
+TEST_F(Eval, RefusesBadOutputsAndTablesBeforeRunning) {
+  const std::string run = "eval --policy geometric --scenario scenarios/paper/hover.json ";
+  const GearRun dot = gear(run + "--out .");
+  EXPECT_EQ(dot.rc, 1);
+  EXPECT_NE(dot.err.find("working directory"), std::string::npos) << dot.err;
+  std::ofstream(tmp / "afile") << "x";
+  const GearRun under = gear(run + "--out '" + (tmp / "afile" / "sub").string() + "'");
+  EXPECT_EQ(under.rc, 1);
+  EXPECT_NE(under.err.find("is not a directory"), std::string::npos) << under.err;
+  const GearRun table = gear(run + "--paper-table '" + (tmp / "nope.json").string() + "' --out '" +
+                             (tmp / "o").string() + "'");
+  EXPECT_EQ(table.rc, 1);
+  EXPECT_NE(table.err.find("nope.json"), std::string::npos) << table.err;
+  EXPECT_FALSE(fs::exists(tmp / "o"));
+  // none of them ran the 4096 episodes
+  for (const GearRun* r : {&dot, &under, &table}) EXPECT_EQ(r->out.find("env steps"), std::string::npos) << r->out;
+}
+
 TEST_F(Eval, SameNumbersForOneAndTwoThreads) {
   const std::string common =
       "eval --policy geometric --scenario scenarios/smoke/hover.json scenarios/smoke/flip.json "
