@@ -230,9 +230,12 @@ void write(const reports::EvalReport& report, const EvalArgs& a,
 namespace {
 
 void add_common(CLI::App* cmd, EvalArgs& a) {
-  cmd->add_option("--episodes", a.episodes, "episodes per scenario (default: the scenario's)");
-  cmd->add_option("--seed", a.seed, "seed for every scenario (default: each scenario's)");
-  cmd->add_option("--threads", a.threads, "worker threads (default 0 = all cores)");
+  cmd->add_option("--episodes", a.episodes, "episodes per scenario (default: the scenario's)")
+      ->check(CLI::Range(1, 100000000));
+  // as a double the check also catches values past 2^63 that would wrap
+  cmd->add_option("--seed", a.seed, "seed for every scenario in [0, 2^63) (default: each scenario's)")
+      ->check(CLI::Range(0.0, 9.2e18));
+  cmd->add_option("--threads", a.threads, "worker threads (default 0 = all cores)")->check(CLI::Range(0, 256));
   cmd->add_option("--out", a.out, "output directory (replaced as a whole on success)")->required();
   cmd->add_option("--paper-table", a.paper_table,
                   "the paper's Table I JSON (default: ../shared/paper/table1.json, else "

@@ -254,12 +254,12 @@ void add_fly(CLI::App& app) {
   cmd->add_option("--sequence", args->sequence, "sequence JSON (scenarios/sequences/)")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("--episodes", args->episodes, "repetitions")->capture_default_str();
+  cmd->add_option("--episodes", args->episodes, "repetitions")->capture_default_str()->check(CLI::Range(1, 1000000));
   cmd->add_flag("--randomize", args->randomize,
                 "perturb each repetition's start and randomise its drone (the sequence's "
                 "'randomize' block)");
-  cmd->add_option("--seed", args->seed, "overrides the sequence's seed");
-  cmd->add_option("--threads", args->threads, "worker threads (0: all cores)");
+  cmd->add_option("--seed", args->seed, "overrides the sequence's seed, in [0, 2^63)")->check(CLI::Range(0.0, 9.2e18));
+  cmd->add_option("--threads", args->threads, "worker threads (0: all cores)")->check(CLI::Range(0, 256));
   cmd->add_option("--record", args->record, "repetitions whose flight log is kept for the plots")
       ->capture_default_str();
   cmd->add_option("--manual-times", args->manual_times,

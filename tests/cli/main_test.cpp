@@ -12,7 +12,13 @@ class Main : public GearCli {};
 TEST_F(Main, UsageErrorsExitTwoWithOneLine) {
   for (const std::string& args : {std::string("nosuch"), std::string("eval --episodes abc --policy geometric "
                                                                       "--scenario scenarios/smoke/hover.json --out x"),
-                                  std::string("train --threads 1000 --variant mlp-film --out x")}) {
+                                  std::string("train --threads 1000 --variant mlp-film --out x"),
+                                  std::string("eval --seed -1 --policy geometric --scenario scenarios/smoke/hover.json --out x"),
+                                  std::string("eval --seed 18446744073709551616 --policy geometric --scenario "
+                                              "scenarios/smoke/hover.json --out x"),
+                                  std::string("eval --episodes -1 --policy geometric --scenario scenarios/smoke/hover.json --out x"),
+                                  std::string("fly --threads -1 --policy geometric --sequence "
+                                              "scenarios/sequences/combo.json --out x")}) {
     const GearRun r = gear(args);
     EXPECT_EQ(r.rc, 2) << args << "\n" << r.err;
     EXPECT_EQ(r.err.rfind("gear: error: ", 0), 0u) << r.err;
