@@ -296,7 +296,18 @@ void run_check(EvalArgs a, const CheckArgs& c) {
     current.emplace_back(p.policy, std::move(rows));
   }
 
-  const auto verdicts = metrics::check_regression(base, current);
+  auto verdicts = metrics::check_regression(base, current);
+  // a policy file that is not the one the baseline was made from fails as such
+  for (const auto& p : report.policies) {
+    const auto it = base.sha256.find(p.policy);
+    if (it == base.sha256.end() || it->second == p.policy_sha256) continue;
+    for (auto& v : verdicts) {
+      if (v.base.policy != p.policy || !v.pass) continue;
+      v.pass = false;
+      v.message = p.policy + ": a different policy file than the baseline's (sha256 " + p.policy_sha256.substr(0, 12) +
+                  "…, baseline " + it->second.substr(0, 12) + "…): " + v.message;
+    }
+  }
   nlohmann::json j;
   j["baseline"] = c.baseline;
   j["entries"] = nlohmann::json::array();
@@ -326,7 +337,10 @@ void run_check(EvalArgs a, const CheckArgs& c) {
   write(report, a, {{"check.json", j.dump(2) + "\n"}});
 
   if (c.update) {
-    metrics::save_baseline(metrics::make_baseline(base.scenarios, current), c.baseline);
+    metrics::Baseline updated = metrics::make_baseline(base.scenarios, current);
+    for (const auto& p : report.policies)
+      if (!p.policy_sha256.empty()) updated.sha256[p.policy] = p.policy_sha256;
+    metrics::save_baseline(updated, c.baseline);
     std::printf("updated %s from this run\n", c.baseline.c_str());
     return;
   }

@@ -5,10 +5,13 @@
 //   "format": "gear-baseline", "version": 1,
 //   "scenarios": ["scenarios/smoke/hover.json", ...],
 //   "policies": ["geometric", ...],
+//   "sha256": {"policies/x/policy": "<hex>", ...},            (optional: each policy file's)
 //   "entries": [{"policy": "geometric", "task": "hover", "split": "all",
 //                "episodes": 64, "successes": 64, "success_rate": 1.0}, ...]
 // }
-// success_rate is written for people and ignored on load (successes/episodes decide).
+// success_rate is optional and must equal successes/episodes; "entries" may not be empty.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -85,7 +88,7 @@ Baseline load_baseline(const std::string& path) {
     throw std::runtime_error(path + ": not valid JSON: " + e.what());
   }
   if (!j.is_object()) fail(path, "(top level)", "expected an object");
-  only_keys(path, "", j, {"format", "version", "scenarios", "policies", "entries", "note"});
+  only_keys(path, "", j, {"format", "version", "scenarios", "policies", "sha256", "entries", "note"});
   if (need(path, "", j, "format") != "gear-baseline")
     fail(path, "format", "expected \"gear-baseline\", got " + harness::json_excerpt(j["format"]));
   if (need(path, "", j, "version") != kVersion)
@@ -97,8 +100,20 @@ Baseline load_baseline(const std::string& path) {
   b.scenarios = string_list(path, "scenarios", need(path, "", j, "scenarios"));
   b.policies = string_list(path, "policies", need(path, "", j, "policies"));
   if (b.scenarios.empty()) fail(path, "scenarios", "needs at least one scenario");
+  if (j.contains("sha256")) {
+    const json& h = j["sha256"];
+    if (!h.is_object()) fail(path, "sha256", "expected an object of policy file -> sha256");
+    for (auto it = h.begin(); it != h.end(); ++it) {
+      if (std::find(b.policies.begin(), b.policies.end(), it.key()) == b.policies.end())
+        fail(path, "sha256." + it.key(), "is not in \"policies\"");
+      if (!it->is_string() || it->get<std::string>().size() != 64)
+        fail(path, "sha256." + it.key(), "expected 64 hex digits, got " + harness::json_excerpt(*it));
+      b.sha256[it.key()] = it->get<std::string>();
+    }
+  }
   const json& entries = need(path, "", j, "entries");
   if (!entries.is_array()) fail(path, "entries", "expected a list");
+  if (entries.empty()) fail(path, "entries", "is empty: a baseline that checks nothing would always pass");
   for (std::size_t i = 0; i < entries.size(); ++i) {
     const json& e = entries[i];
     const std::string where = "entries[" + std::to_string(i) + "].";
@@ -125,6 +140,13 @@ Baseline load_baseline(const std::string& path) {
     if (be.successes > be.episodes)
       fail(path, where + "successes",
            std::to_string(be.successes) + " exceeds episodes " + std::to_string(be.episodes));
+    if (e.contains("success_rate")) {
+      const json& r = e["success_rate"];
+      if (!r.is_number() || std::abs(r.get<double>() - double(be.successes) / be.episodes) > 1e-9)
+        fail(path, where + "success_rate",
+             harness::json_excerpt(r) + " is not successes/episodes = " + std::to_string(be.successes) + "/" +
+                 std::to_string(be.episodes));
+    }
     b.entries.push_back(be);
   }
   return b;
@@ -137,6 +159,7 @@ void save_baseline(const Baseline& b, const std::string& path) {
   j["note"] = "written by gear check --update; success_rate is informative, successes/episodes decide";
   j["scenarios"] = b.scenarios;
   j["policies"] = b.policies;
+  if (!b.sha256.empty()) j["sha256"] = b.sha256;
   j["entries"] = json::array();
   for (const auto& e : b.entries)
     j["entries"].push_back({{"policy", e.policy},

@@ -4,6 +4,7 @@
 // (metrics/baseline_json.cpp documents the format; reports/ci_baseline.json is the
 // committed one, rewritten by `gear check --update`).
 #pragma once
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -24,6 +25,9 @@ struct Baseline {
   std::string path;                    // file it was read from (empty when built in memory)
   std::vector<std::string> scenarios;  // scenario files, relative to the repository root
   std::vector<std::string> policies;   // every policy the baseline covers
+  // sha256 of each policy file when the baseline was made ("geometric" has none): a check
+  // of a file with another hash fails as "a different policy", not as a regression
+  std::map<std::string, std::string> sha256;
   std::vector<BaselineEntry> entries;
 };
 

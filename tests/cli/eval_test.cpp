@@ -220,6 +220,18 @@ TEST_F(Eval, CheckPassesOnTheCommittedBaselineAndFailsBelowIt) {
   EXPECT_NE(r.out.find("REGRESSION"), std::string::npos) << r.out;
   EXPECT_NE(r.err.find("regression check failed"), std::string::npos) << r.err;
   EXPECT_EQ(json::parse(slurp(tmp / "bad" / "check.json"))["pass"], false);
+
+  // the committed baseline's entries for a policy whose file is not the one it was made
+  // from fail as "a different policy file" (a swapped policy is not a regression)
+  json committed = json::parse(slurp(baseline));
+  ASSERT_TRUE(committed.contains("sha256")) << "gear check --update records every policy file's sha256";
+  const std::string first = committed["sha256"].begin().key();
+  committed["sha256"][first] = std::string(64, '0');
+  const fs::path swapped = tmp / "swapped_baseline.json";
+  std::ofstream(swapped) << committed.dump(2);
+  r = gear("check --baseline '" + swapped.string() + "' --no-plots --out '" + (tmp / "swap").string() + "'");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.out.find(first + ": a different policy file than the baseline's"), std::string::npos) << r.out;
 }
 
 }  // namespace

@@ -66,14 +66,18 @@ TEST(Regression, JsonRoundTrip) {
   const fs::path dir = fs::temp_directory_path() / ("gear_regression_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string path = (dir / "baseline.json").string();
-  const Baseline b = make_baseline(
+  Baseline b = make_baseline(
       {"scenarios/smoke/hover.json", "scenarios/smoke/flip.json"},
       {{"geometric", {row(Task::hover, Split::all, 63, 64), row(Task::flip, Split::id, 30, 40)}}});
+  b.policies.push_back("p/policy");
+  b.entries.push_back({"p/policy", Task::roll, Split::all, 8, 4});
+  b.sha256["p/policy"] = std::string(64, 'a');
   save_baseline(b, path);
   const Baseline r = load_baseline(path);
   EXPECT_EQ(r.scenarios, b.scenarios);
   EXPECT_EQ(r.policies, b.policies);
-  ASSERT_EQ(r.entries.size(), 2u);
+  ASSERT_EQ(r.entries.size(), 3u);
+  EXPECT_EQ(r.sha256, b.sha256);
   EXPECT_EQ(r.entries[1].task, Task::flip);
   EXPECT_EQ(r.entries[1].split, Split::id);
   EXPECT_EQ(r.entries[1].successes, 30);
@@ -104,6 +108,11 @@ TEST(Regression, StrictLoader) {
        "policies"},
       {head + R"("entries": [{"policy": "geometric", "task": "hover", "split": "all", "episodes": "ten", "successes": 1}]})",
        "episodes"},
+      {head + R"("entries": []})", "entries: is empty"},
+      {head + R"("entries": [{"policy": "geometric", "task": "hover", "split": "all", "episodes": 10, "successes": 5, "success_rate": 0.9}]})",
+       "success_rate: 0.9 is not successes/episodes"},
+      {head + R"("sha256": {"other": "ab"}, "entries": [{"policy": "geometric", "task": "hover", "split": "all", "episodes": 10, "successes": 5}]})",
+       "sha256.other: is not in"},
       {R"({"format": "gear-baseline", "version": 2})", "version"},
       {"{not json", "not valid JSON"},
   };
