@@ -91,7 +91,7 @@ std::string side(const Table1& t, const PaperTable* paper, const std::string& v,
   const VariantSeeds* vs = find_variant(t, v);
   std::string s = "`" + v + "` ";
   const MeanCI* m = vs ? value_of(*vs, q) : nullptr;
-  s += m ? pct_ci(*m) + " % (" + std::to_string(m->n) + " seeds)" : "not trained";
+  s += m ? pct_ci(*m) + " % (" + std::to_string(m->n) + (m->n == 1 ? " seed)" : " seeds)") : "not trained";
   const double p = paper_value(paper, v, q);
   if (std::isfinite(p)) s += ", paper " + num(p, "%.2f") + " %";
   return s;
@@ -141,6 +141,22 @@ Finding extreme(const Table1& t, const PaperTable* paper, std::string claim, con
   return f;
 }
 
+// the paper's row of a variant under ours (nothing when the table has none)
+void paper_row(std::ostringstream& out, const PaperTable* paper, const std::string& variant) {
+  const PaperRow* p = paper ? paper->find(variant) : nullptr;
+  if (!p) return;
+  out << "| " << variant << " | paper |";
+  double s = 0;
+  bool all = true;
+  for (const auto& c : p->task) {
+    if (c.present) out << " " << num(c.success_pct, "%.2f") << " | " << num(c.scd) << " | " << num(c.error) << " |";
+    else out << " — | — | — |";
+    s += c.success_pct;
+    all = all && c.present;
+  }
+  out << " " << (all ? num(s / harness::kTaskCount, "%.2f") : std::string("—")) << " |\n";
+}
+
 const std::vector<std::string> kTen = {"mlp-backbone",   "mlp-film",        "mlp-multihead",
                                        "mlp-multihead-film", "mlp-baseline-xing", "emlp-backbone",
                                        "emlp-film",      "emlp-multihead",  "emlp-multihead-ifilm",
@@ -184,9 +200,23 @@ Table1 make_table1(const std::vector<SeedRun>& runs, const std::vector<std::stri
       if (n == 0) throw std::invalid_argument("make_table1: " + r.policy + " has no 'all' split");
       means.push_back(s / n);
     }
-    if (per_seed.empty()) continue;
+    if (per_seed.empty()) {
+      t.untrained.push_back(v);
+      continue;
+    }
     vs.rows = metrics::aggregate_seeds(per_seed);
     vs.mean_success = metrics::mean_ci(means);
+    auto clip = [](MeanCI& m, double lo, double hi) {
+      m.lo = std::clamp(m.lo, lo, hi);
+      m.hi = std::clamp(m.hi, lo, hi);
+    };
+    const double inf = std::numeric_limits<double>::infinity();
+    clip(vs.mean_success, 0, 1);
+    for (auto& r : vs.rows) {
+      clip(r.success_rate, 0, 1);
+      clip(r.scd, 0, inf);
+      clip(r.error_mean, 0, inf);
+    }
     t.variants.push_back(std::move(vs));
   }
   return t;
@@ -223,8 +253,8 @@ std::string table1_markdown(const Table1& t, const PaperTable* paper, const std:
   std::ostringstream out;
   out << "# Table I across training seeds\n\n"
          "Per variant and task: mean over training seeds with the 95 % Student-t interval across seeds "
-         "(success rate in %, [lo, hi]; SCD and primary error ± the interval's half-width). One seed: the "
-         "value alone. `paper` rows: the paper's Table I (one training run).\n\n";
+         "(success rate in %, [lo, hi], clipped to [0, 100]; SCD and primary error ± the interval's half-width). "
+         "One seed: the value alone. `paper` rows: the paper's Table I (one training run).\n\n";
   out << "| variant | seeds |";
   for (Task k : harness::kAllTasks) out << " " << harness::to_string(k) << " SR | SCD | err |";
   out << " mean SR |\n|---|---|";
@@ -241,21 +271,15 @@ std::string table1_markdown(const Table1& t, const PaperTable* paper, const std:
       out << " " << pct_ci(a->success_rate) << " | " << num_ci(a->scd) << " | " << num_ci(a->error_mean) << " |";
     }
     out << " " << pct_ci(v.mean_success) << " |\n";
-    const PaperRow* p = paper ? paper->find(v.variant) : nullptr;
-    if (p) {
-      out << "| " << v.variant << " | paper |";
-      double s = 0;
-      bool all = true;
-      for (const auto& c : p->task) {
-        if (c.present) out << " " << num(c.success_pct, "%.2f") << " | " << num(c.scd) << " | " << num(c.error) << " |";
-        else out << " — | — | — |";
-        s += c.success_pct;
-        all = all && c.present;
-      }
-      out << " " << (all ? num(s / harness::kTaskCount, "%.2f") : std::string("—")) << " |\n";
-    }
+    paper_row(out, paper, v.variant);
   }
 
+  for (const std::string& v : t.untrained) {
+    out << "| **" << v << "** | 0 | not trained yet |";
+    for (int k = 1; k < 3 * harness::kTaskCount + 1; ++k) out << " |";
+    out << "\n";
+    paper_row(out, paper, v);
+  }
   out << "\n## Findings: the paper's ablation claims against our numbers\n\n"
          "A claim \"A > B\" is *supported* when A's 95 % interval across seeds lies wholly above B's, "
          "*contradicted* when wholly below, and *cannot tell* when the intervals overlap.\n\n"

@@ -45,11 +45,14 @@ struct Finding {
 
 struct Table1 {
   std::vector<VariantSeeds> variants;  // in the order given
+  std::vector<std::string> untrained;  // variants of the order without any run
   std::vector<SeedRun> runs;
   std::vector<Finding> findings;
 };
 
-// runs grouped by variant in `order` (variants without runs are left out)
+// runs grouped by variant in `order` (variants without runs go to `untrained`). Success
+// rate intervals are clipped to [0, 1] and SCD / error intervals at 0 (a t-interval of a
+// bounded quantity from 2-3 seeds can reach past its range).
 Table1 make_table1(const std::vector<SeedRun>& runs, const std::vector<std::string>& order);
 
 // the claims judged (reports/table1_seeds.cpp lists them with the paper's section)

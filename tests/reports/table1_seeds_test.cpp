@@ -39,10 +39,14 @@ const Finding& finding(const Table1& t, const std::string& starts) {
 TEST(Table1Seeds, GroupsByVariantWithIntervalsAcrossSeeds) {
   const Table1 t = make_table1({run("a", 1, 0.8), run("b", 1, 0.5), run("a", 2, 0.9), run("a", 3, 1.0)}, {"a", "b", "c"});
   ASSERT_EQ(t.variants.size(), 2u);  // c has no runs
+  EXPECT_EQ(t.untrained, (std::vector<std::string>{"c"}));
+  // a, seeds 0.8 / 0.9 / 1.0: the t-interval's top (1.148) is clipped to 1
+  EXPECT_DOUBLE_EQ(t.variants[0].find(Task::hover, Split::all)->success_rate.hi, 1.0);
   EXPECT_EQ(t.variants[0].seeds, (std::vector<std::uint64_t>{1, 2, 3}));
   EXPECT_NEAR(t.variants[0].mean_success.mean, 0.9, 1e-12);
-  // t_{2}(0.975) = 4.303, s = 0.1, n = 3
-  EXPECT_NEAR(t.variants[0].mean_success.hi - 0.9, 4.302652729911275 * 0.1 / std::sqrt(3.0), 1e-9);
+  // t_{2}(0.975) = 4.303, s = 0.1, n = 3 (the lower end; the upper is clipped at 1)
+  EXPECT_NEAR(0.9 - t.variants[0].mean_success.lo, 4.302652729911275 * 0.1 / std::sqrt(3.0), 1e-9);
+  EXPECT_DOUBLE_EQ(t.variants[0].mean_success.hi, 1.0);
   const metrics::SeedAggregate* roll = t.variants[0].find(Task::roll, Split::ood);
   ASSERT_NE(roll, nullptr);
   EXPECT_NEAR(roll->scd.mean, 0.1, 1e-12);
@@ -69,7 +73,8 @@ TEST(Table1Seeds, VerdictsFollowTheIntervals) {
 }
 
 TEST(Table1Seeds, MarkdownAndJsonHoldEveryRowAndTheFindings) {
-  Table1 t = make_table1({run("emlp-multihead-film", 1, 0.9), run("emlp-multihead-film", 2, 0.8)}, {"emlp-multihead-film"});
+  Table1 t = make_table1({run("emlp-multihead-film", 1, 0.9), run("emlp-multihead-film", 2, 0.8)},
+                         {"emlp-multihead-film", "mlp-film"});
   PaperTable paper;
   paper.path = "table1.json";
   PaperRow row;
@@ -84,6 +89,7 @@ TEST(Table1Seeds, MarkdownAndJsonHoldEveryRowAndTheFindings) {
   EXPECT_NE(md.find("## Findings"), std::string::npos);
   EXPECT_NE(md.find("| emlp-multihead-film | 2 | 80.00 |"), std::string::npos) << md;  // per-seed row
   EXPECT_NE(md.find("PROVENANCE"), std::string::npos);
+  EXPECT_NE(md.find("| **mlp-film** | 0 | not trained yet |"), std::string::npos) << md;
   const auto j = nlohmann::json::parse(table1_json(t, &paper));
   EXPECT_EQ(j["variants"][0]["seeds"].size(), 2u);
   EXPECT_NEAR(j["variants"][0]["mean_success_rate"]["mean"].get<double>(), 0.85, 1e-12);
