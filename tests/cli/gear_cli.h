@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace gear_cli_test {
 
@@ -29,6 +30,23 @@ inline std::string slurp(const fs::path& p) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// one numeric column of a train_log.csv (or any CSV with a header row)
+inline std::vector<double> csv_column(const fs::path& csv, const std::string& name) {
+  std::istringstream in(slurp(csv));
+  std::string line, cell;
+  std::getline(in, line);
+  int col = -1, k = 0;
+  for (std::istringstream h(line); std::getline(h, cell, ','); ++k)
+    if (cell == name) col = k;
+  std::vector<double> v;
+  while (std::getline(in, line)) {
+    std::istringstream r(line);
+    for (int i = 0; std::getline(r, cell, ','); ++i)
+      if (i == col) v.push_back(std::stod(cell));
+  }
+  return v;
 }
 
 class GearCli : public ::testing::Test {

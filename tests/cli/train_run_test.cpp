@@ -50,21 +50,6 @@ class TrainStages : public GearCli {
     }
     return rows;
   }
-  std::vector<double> column(const fs::path& log, const std::string& name) {
-    std::istringstream in(slurp(log));
-    std::string line, cell;
-    std::getline(in, line);
-    int col = -1, k = 0;
-    for (std::istringstream h(line); std::getline(h, cell, ','); ++k)
-      if (cell == name) col = k;
-    std::vector<double> v;
-    while (std::getline(in, line)) {
-      std::istringstream r(line);
-      for (int i = 0; std::getline(r, cell, ','); ++i)
-        if (i == col) v.push_back(std::stod(cell));
-    }
-    return v;
-  }
 };
 
 TEST_F(TrainStages, RunsEachStageFromThePreviousPolicy) {
@@ -91,12 +76,12 @@ TEST_F(TrainStages, RunsEachStageFromThePreviousPolicy) {
   EXPECT_FALSE(json::parse(slurp(a / "stages/0-base/config.json")).contains("init"));
 
   // the whole run's log continues iteration, steps and wall time across the boundary
-  EXPECT_EQ(column(a / "train_log.csv", "iteration"), (std::vector<double>{1, 2, 3, 4}));
-  EXPECT_EQ(column(a / "train_log.csv", "steps"), (std::vector<double>{4096, 8192, 12288, 16384}));
-  const std::vector<double> wall = column(a / "train_log.csv", "wall_s");
+  EXPECT_EQ(csv_column(a / "train_log.csv", "iteration"), (std::vector<double>{1, 2, 3, 4}));
+  EXPECT_EQ(csv_column(a / "train_log.csv", "steps"), (std::vector<double>{4096, 8192, 12288, 16384}));
+  const std::vector<double> wall = csv_column(a / "train_log.csv", "wall_s");
   ASSERT_EQ(wall.size(), 4u);
   for (int i = 1; i < 4; ++i) EXPECT_GT(wall[i], wall[i - 1]);
-  EXPECT_NEAR(wall[2] - wall[1], column(a / "stages/1-tune/train_log.csv", "wall_s")[0], 1e-6);
+  EXPECT_NEAR(wall[2] - wall[1], csv_column(a / "stages/1-tune/train_log.csv", "wall_s")[0], 1e-6);
 
   // snapshots at half and at the end of the whole run
   EXPECT_EQ(json::parse(slurp(a / "snapshots/snap1.json")).at("steps"), 8192);

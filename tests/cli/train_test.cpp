@@ -33,22 +33,7 @@ class TrainInit : public GearCli {
                 out.string() + "' " + extra);
   }
 
-  // the action_std column of a train_log.csv
-  std::vector<double> action_std(const fs::path& run) {
-    std::istringstream in(slurp(run / "train_log.csv"));
-    std::string line, cell;
-    std::getline(in, line);
-    int col = -1, k = 0;
-    for (std::istringstream h(line); std::getline(h, cell, ','); ++k)
-      if (cell == "action_std") col = k;
-    std::vector<double> v;
-    while (std::getline(in, line)) {
-      std::istringstream r(line);
-      for (int i = 0; std::getline(r, cell, ','); ++i)
-        if (i == col) v.push_back(std::stod(cell));
-    }
-    return v;
-  }
+  std::vector<double> action_std(const fs::path& run) { return csv_column(run / "train_log.csv", "action_std"); }
 
   std::string sha256sum(const fs::path& p) {
     const std::string cmd = "sha256sum '" + p.string() + "'";
