@@ -167,6 +167,25 @@ TEST(AgentJson, RefusesOtherVariantVersionCorruptionAndTruncation) {
   for (int i = 0; i < 8; ++i) other[other.size() - 8 + i] = static_cast<char>((h >> (8 * i)) & 0xff);
   write(path, other);
   expect_refused(path, "format_version");
+  // a forged size with a valid length field and checksum is refused before allocating
+  std::string forged = good;
+  const std::size_t h0 = forged.find('{');
+  const auto hid = forged.find("\"hidden\":");
+  ASSERT_NE(hid, std::string::npos);
+  const std::size_t num0 = hid + 9, num1 = forged.find_first_not_of("0123456789", num0);
+  forged.replace(num0, num1 - num0, "2000000000");
+  std::uint64_t hlen = 0;
+  for (int i = 0; i < 8; ++i) hlen |= std::uint64_t(static_cast<unsigned char>(forged[h0 - 8 + i])) << (8 * i);
+  hlen += 10 - (num1 - num0);
+  for (int i = 0; i < 8; ++i) forged[h0 - 8 + i] = static_cast<char>((hlen >> (8 * i)) & 0xff);
+  std::uint64_t f = 1469598103934665603ull;
+  for (size_t i = 0; i + 8 < forged.size(); ++i) {
+    f ^= static_cast<unsigned char>(forged[i]);
+    f *= 1099511628211ull;
+  }
+  for (int i = 0; i < 8; ++i) forged[forged.size() - 8 + i] = static_cast<char>((f >> (8 * i)) & 0xff);
+  write(path, forged);
+  expect_refused(path, "hidden 2000000000");
   std::remove(path.c_str());
   expect_refused(path, "cannot open");
 }
