@@ -110,6 +110,7 @@ std::string utc_now() {
 std::string command_line(const EvalArgs& a, const std::string& sub) {
   std::string s = "gear " + sub;
   for (const auto& p : a.policies) s += " --policy " + p;
+  for (const auto& l : a.labels) s += " --label '" + l + "'";
   s += " --scenario";
   for (const auto& p : a.scenarios) s += " " + p;
   if (a.episodes >= 0) s += " --episodes " + std::to_string(a.episodes);
@@ -362,8 +363,14 @@ void add_eval(CLI::App& app) {
                   "'geometric' or a saved agent file; repeat for one report row per policy")
       ->required();
   cmd->add_option("--scenario", args->scenarios, "scenario JSON files")->required();
+  cmd->add_option("--label", args->labels, "row label per --policy, in order (default: the variant's name)");
   add_common(cmd, *args);
-  cmd->callback([args] { write(evaluate(*args, "eval"), *args); });
+  cmd->callback([args] {
+    if (!args->labels.empty() && args->labels.size() != args->policies.size())
+      throw std::runtime_error("--label: give one per --policy (" + std::to_string(args->policies.size()) +
+                               " policies, " + std::to_string(args->labels.size()) + " labels)");
+    write(evaluate(*args, "eval"), *args);
+  });
 
   // the CI regression check shares the evaluation above
   auto cargs = std::make_shared<EvalArgs>();

@@ -193,6 +193,20 @@ TEST_F(Eval, SeveralPoliciesOneReport) {
   EXPECT_TRUE(fs::exists(tmp / "multi" / "plots" / "trajectories_classical-control_smoke-hover.png"));
 }
 
+TEST_F(Eval, LabelsNameTheRowsOfPoliciesOfOneVariant) {
+  const GearRun r = gear("eval --policy geometric --policy geometric --label 'run A' --label 'run B' --scenario "
+                         "scenarios/smoke/hover.json --episodes 2 --no-plots --out '" + (tmp / "l").string() + "'");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const json j = json::parse(slurp(tmp / "l" / "results.json"));
+  EXPECT_EQ(j["policies"][0]["label"], "run A");
+  EXPECT_EQ(j["policies"][1]["label"], "run B");
+  const GearRun bad = gear("eval --policy geometric --policy geometric --label 'only one' --scenario "
+                           "scenarios/smoke/hover.json --episodes 2 --out '" + (tmp / "m").string() + "'");
+  EXPECT_EQ(bad.rc, 1);
+  EXPECT_NE(bad.err.find("--label: give one per --policy"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(tmp / "m"));
+}
+
 TEST_F(Eval, CheckPassesOnTheCommittedBaselineAndFailsBelowIt) {
   const std::string baseline = kSrc + "/reports/ci_baseline.json";
   GearRun r = gear("check --baseline '" + baseline + "' --no-plots --out '" + (tmp / "ok").string() + "'");
