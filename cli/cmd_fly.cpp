@@ -62,6 +62,11 @@ std::string trigger_text(const harness::Trigger& t) {
 }
 
 void run_fly(const FlyArgs& a) {
+  if (a.episodes > 1 && !a.randomize) {
+    throw std::runtime_error("--episodes " + std::to_string(a.episodes) +
+                             " without --randomize would fly the same flight (same start, same drone) " +
+                             std::to_string(a.episodes) + " times: add --randomize, or fly one");
+  }
   // inputs first: sequence, manual events, policy, output location
   harness::Sequence seq;
   try {
