@@ -45,8 +45,9 @@ std::string table1_chart_png(const Table1& t, const PaperTable* paper) {
   }
   for (std::size_t i = 0; i < t.variants.size(); ++i) {
     const int col = static_cast<int>(i % 3), row = static_cast<int>(i / 3);
-    plot::text(img, std::to_string(i + 1) + "  " + t.variants[i].variant + " (" +
-                        std::to_string(t.variants[i].seeds.size()) + " seeds)",
+    const std::size_t n = t.variants[i].seeds.size();
+    plot::text(img, std::to_string(i + 1) + "  " + t.variants[i].variant + " (" + std::to_string(n) +
+                        (n == 1 ? " seed)" : " seeds)"),
                {60 + col * 440, h + 30 + row * 22}, 0.55);
   }
   std::vector<unsigned char> png;
