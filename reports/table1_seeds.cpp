@@ -253,7 +253,7 @@ std::string table1_markdown(const Table1& t, const PaperTable* paper, const std:
   std::ostringstream out;
   out << "# Table I across training seeds\n\n"
          "Per variant and task: mean over training seeds with the 95 % Student-t interval across seeds "
-         "(success rate in %, [lo, hi], clipped to [0, 100]; SCD and primary error ± the interval's half-width). "
+         "(success rate in %, [lo, hi], clipped to [0, 100]; SCD and primary error ± half the interval, clipped at 0). "
          "One seed: the value alone. `paper` rows: the paper's Table I (one training run).\n\n";
   out << "| variant | seeds |";
   for (Task k : harness::kAllTasks) out << " " << harness::to_string(k) << " SR | SCD | err |";
