@@ -75,7 +75,11 @@ std::optional<std::string> find_paper_table(const std::string& explicit_path) {
   for (const auto& root : roots)
     for (const char* rel : {"../shared/paper/table1.json", "reports/paper_table1.json"}) {
       const fs::path p = root / rel;
-      if (fs::is_regular_file(p, ec)) return p.lexically_normal().string();
+      // relative to the working directory where it can be, so reports carry no machine's paths
+      if (fs::is_regular_file(p, ec)) {
+        const fs::path rel_to_cwd = p.lexically_normal().lexically_relative(fs::current_path());
+        return rel_to_cwd.empty() ? p.lexically_normal().string() : rel_to_cwd.string();
+      }
     }
   return std::nullopt;
 }

@@ -54,5 +54,15 @@ TEST(PaperTable, MalformedIsRefused) {
   fs::remove_all(dir);
 }
 
+// the searched table is named relative to the working directory (no machine's absolute
+// path in committed reports)
+TEST(PaperTable, SearchedPathIsRelative) {
+  fs::current_path(GEAR_SOURCE_DIR);
+  const auto found = find_paper_table("");
+  ASSERT_TRUE(found);
+  EXPECT_FALSE(fs::path(*found).is_absolute()) << *found;
+  EXPECT_TRUE(fs::is_regular_file(*found)) << *found;
+}
+
 }  // namespace
 }  // namespace gear::reports
