@@ -112,6 +112,8 @@ std::vector<harness::Task> parse_task_list(const std::string& csv);
 // out-of-range values throw TrainConfigError naming the file and the key path; missing
 // keys keep their defaults. Saving writes every field (the resolved config).
 TrainConfig load_train_config(const std::string& path);
+// the file's text; throws TrainConfigError naming it when it cannot be read
+std::string read_train_config_text(const std::string& path);
 // key_prefix is put before every key path in messages (a recipe's "stages[1]")
 TrainConfig train_config_from_json_text(const std::string& text, const std::string& source,
                                         const std::string& key_prefix = "");

@@ -289,12 +289,16 @@ TrainConfig train_config_from_json_text(const std::string& text, const std::stri
   return c;
 }
 
-TrainConfig load_train_config(const std::string& path) {
+std::string read_train_config_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw TrainConfigError(path + ": cannot open the training config");
   std::ostringstream ss;
   ss << in.rdbuf();
-  return train_config_from_json_text(ss.str(), path);
+  return ss.str();
+}
+
+TrainConfig load_train_config(const std::string& path) {
+  return train_config_from_json_text(read_train_config_text(path), path);
 }
 
 std::string train_config_to_json_text(const TrainConfig& c) {

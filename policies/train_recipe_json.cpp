@@ -1,11 +1,9 @@
 // JSON for TrainRecipe (policies/train_recipe.h): a plain training config, or one with a
 // `stages` list whose entries override the shared keys. Every stage is read by the strict
 // training-config reader, so its messages name the stage ("stages[1].guide.coef").
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <set>
-#include <sstream>
 
 #include "harness/json_limits.h"
 #include "policies/train_recipe.h"
@@ -92,11 +90,7 @@ TrainRecipe train_recipe_from_json_text(const std::string& text, const std::stri
 }
 
 TrainRecipe load_train_recipe(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw TrainConfigError(path + ": cannot open the training config");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return train_recipe_from_json_text(ss.str(), path);
+  return train_recipe_from_json_text(read_train_config_text(path), path);
 }
 
 }  // namespace gear::policies

@@ -122,6 +122,16 @@ TEST(AgentJson, MirrorFlagRoundTripsAndDefaultsToOff) {
   EXPECT_FALSE(b->config().mirror);
 }
 
+// rewrite the trailing FNV-1a checksum, as a writer of the edited file would
+void resign(std::string& bytes) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (size_t i = 0; i + 8 < bytes.size(); ++i) {
+    h ^= static_cast<unsigned char>(bytes[i]);
+    h *= 1099511628211ull;
+  }
+  for (int i = 0; i < 8; ++i) bytes[bytes.size() - 8 + i] = static_cast<char>((h >> (8 * i)) & 0xff);
+}
+
 void expect_refused(const std::string& path, const std::string& fragment,
                     const std::string& expected_variant = "") {
   try {
@@ -159,12 +169,7 @@ TEST(AgentJson, RefusesOtherVariantVersionCorruptionAndTruncation) {
   const auto at = other.find("\"format_version\":1");
   ASSERT_NE(at, std::string::npos);
   other[at + std::string("\"format_version\":").size()] = '7';
-  std::uint64_t h = 1469598103934665603ull;
-  for (size_t i = 0; i + 8 < other.size(); ++i) {
-    h ^= static_cast<unsigned char>(other[i]);
-    h *= 1099511628211ull;
-  }
-  for (int i = 0; i < 8; ++i) other[other.size() - 8 + i] = static_cast<char>((h >> (8 * i)) & 0xff);
+  resign(other);
   write(path, other);
   expect_refused(path, "format_version");
   // a forged size with a valid length field and checksum is refused before allocating
@@ -178,12 +183,7 @@ TEST(AgentJson, RefusesOtherVariantVersionCorruptionAndTruncation) {
   for (int i = 0; i < 8; ++i) hlen |= std::uint64_t(static_cast<unsigned char>(forged[h0 - 8 + i])) << (8 * i);
   hlen += 10 - (num1 - num0);
   for (int i = 0; i < 8; ++i) forged[h0 - 8 + i] = static_cast<char>((hlen >> (8 * i)) & 0xff);
-  std::uint64_t f = 1469598103934665603ull;
-  for (size_t i = 0; i + 8 < forged.size(); ++i) {
-    f ^= static_cast<unsigned char>(forged[i]);
-    f *= 1099511628211ull;
-  }
-  for (int i = 0; i < 8; ++i) forged[forged.size() - 8 + i] = static_cast<char>((f >> (8 * i)) & 0xff);
+  resign(forged);
   write(path, forged);
   expect_refused(path, "hidden 2000000000");
   std::remove(path.c_str());
