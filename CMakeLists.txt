@@ -51,6 +51,7 @@ add_subdirectory(harness)
 add_subdirectory(metrics)
 add_subdirectory(policies)
 add_subdirectory(reports)
+add_subdirectory(deploy)
 add_subdirectory(cli)
 
 if(GEAR_BUILD_TESTS)

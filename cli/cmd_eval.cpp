@@ -27,6 +27,7 @@
 #include "harness/scenario.h"
 #include "harness/sha256.h"
 #include "metrics/regression.h"
+#include "deploy/c_policy.h"
 #include "metrics/task_metrics.h"
 #include "policies/agent.h"
 #include "reports/eval_report.h"
@@ -53,6 +54,21 @@ LoadedPolicy load_policy(const std::string& spec) {
   if (spec == kGeometric) {
     p.record.variant = kGeometric;
     p.record.label = "classical control";
+    return p;
+  }
+  if (spec.rfind("c:", 0) == 0) {  // an exported C actor built as a shared object
+    const std::string so = spec.substr(2);
+    if (!fs::is_regular_file(so))
+      throw std::runtime_error("--policy " + spec + ": no such shared object " + so);
+    deploy::CPolicyInfo info;
+    try {
+      p.agent_policy = deploy::load_c_policy(so, &info);
+    } catch (const std::exception& e) {
+      throw std::runtime_error("--policy " + spec + ": " + e.what());
+    }
+    p.record.policy_sha256 = harness::sha256_file(so);
+    p.record.variant = info.variant;
+    p.record.label = info.variant + " (C export of " + info.source_sha256.substr(0, 12) + ")";
     return p;
   }
   if (!fs::is_regular_file(spec))
@@ -360,7 +376,8 @@ void add_eval(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "eval", "evaluate policies on scenarios; writes results.json/.csv, summary.md, plots");
   cmd->add_option("--policy", args->policies,
-                  "'geometric' or a saved agent file; repeat for one report row per policy")
+                  "'geometric', a saved agent file, or c:FILE.so (an actor from gear export "
+                  "--format c, compiled as a shared object); repeat for one row per policy")
       ->required();
   cmd->add_option("--scenario", args->scenarios, "scenario JSON files")->required();
   cmd->add_option("--label", args->labels, "row label per --policy, in order (default: the variant's name)");

@@ -14,6 +14,8 @@ void add_fly(CLI::App& app);              // gear fly
 void add_render(CLI::App& app);           // gear render
 void add_ablate(CLI::App& app);           // gear ablate train / eval
 void add_quality(CLI::App& app);          // gear quality
+void add_export(CLI::App& app);           // gear export
+void add_bench_export(CLI::App& bench);   // gear bench export
 
 // the build's git revision (recorded in every result file)
 const char* git_rev();

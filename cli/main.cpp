@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   gear::cli::add_bench_physics(*bench);
   gear::cli::add_bench_nn(*bench);
   gear::cli::add_bench_train(*bench);
+  gear::cli::add_bench_export(*bench);
   gear::cli::add_eval(app);
   gear::cli::add_variants(app);
   gear::cli::add_train(app);
@@ -23,6 +24,7 @@ int main(int argc, char** argv) {
   gear::cli::add_render(app);
   gear::cli::add_ablate(app);
   gear::cli::add_quality(app);
+  gear::cli::add_export(app);
 
   try {
     app.parse(argc, argv);

@@ -31,11 +31,8 @@ Eigen::Ref<const Eigen::MatrixXf> canonical(bool mirror, const Eigen::Ref<const 
   flip.clear();
   if (!mirror) return actor_obs;
   const Eigen::Index B = actor_obs.cols();
-  const int roll = obs::kCmd + static_cast<int>(harness::Task::roll);
-  const int rotate = obs::kCmd + static_cast<int>(harness::Task::rotate);
   for (Eigen::Index b = 0; b < B; ++b) {
-    const bool odd_task = actor_obs(roll, b) > 0.5f || actor_obs(rotate, b) > 0.5f;
-    if (!(odd_task && actor_obs(obs::kCmdScalar, b) < 0.0f)) continue;
+    if (!graph_reflected(actor_obs.col(b).data())) continue;
     if (flip.empty()) {
       flip.assign(static_cast<size_t>(B), 0);
       scratch = actor_obs;
@@ -186,6 +183,17 @@ void AgentImpl::value(const Eigen::Ref<const Eigen::MatrixXf>& critic_obs,
   nets_->critic->forward(theta_.data() + critic_offset(), c->in, task, *c->critic, c->out);
   value = c->out.row(0).transpose();
   release(std::move(c));
+}
+
+Graph AgentImpl::actor_graph() const {
+  Graph g(obs::kActorDim);
+  int x = 0;
+  if (config_.mirror) x = g.mirror(x, mirror_actor_signs());
+  x = actor_norm_.trace(g, x);
+  x = nets_->actor->trace(theta_.data() + actor_offset(), g, x);
+  if (config_.mirror) x = g.mirror(x, mirror_action_signs());
+  g.set_output(x);
+  return g;
 }
 
 Eigen::VectorXf AgentImpl::log_std() const {

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "harness/policy.h"
+#include "policies/graph.h"
 
 namespace gear::policies {
 
@@ -63,6 +64,9 @@ class Agent {
   virtual Eigen::VectorXf log_std() const = 0;
   // deterministic policy (mean, clipped to [-1, 1]) for harness/ evaluation
   virtual std::unique_ptr<harness::Policy> as_policy() const = 0;
+  // act_mean for one raw actor observation as an inference graph (canonicalisation,
+  // normaliser, network, reflection back; no clipping): what gear export writes
+  virtual Graph actor_graph() const = 0;
 
   // --- training ---
   // per-thread caches and gradient buffers; one per worker thread

@@ -30,6 +30,7 @@ class AgentImpl final : public Agent {
              Eigen::Ref<Eigen::VectorXf> value) const override;
   Eigen::VectorXf log_std() const override;
   std::unique_ptr<harness::Policy> as_policy() const override;
+  Graph actor_graph() const override;
 
   std::unique_ptr<Workspace> make_workspace() const override;
   void zero_grad(Workspace& ws) const override;

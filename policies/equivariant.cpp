@@ -54,6 +54,15 @@ void EquiLinear<T>::backward(const T* theta, const CRef<T>& z, const CRef<T>& dv
 }
 
 template <class T>
+int EquiLinear<T>::trace(const T* theta, Graph& g, int z) const {
+  CMatMap<T> A(theta + a, out, in), B(theta + b, out, in);
+  Eigen::MatrixXf W(2 * out, 2 * in);
+  W << A.template cast<float>(), -B.template cast<float>(), B.template cast<float>(),
+      A.template cast<float>();
+  return g.dense(z, std::move(W), Eigen::VectorXf::Zero(2 * out));
+}
+
+template <class T>
 EquiBlock<T>::EquiBlock(ParamLayout& layout, const std::string& name, int scalars_in,
                         int fields_in, int scalars, int fields)
     : s_in(scalars_in),
@@ -140,6 +149,30 @@ void EquiBlock<T>::backward(const T* theta, const CRef<T>& s, const CRef<T>& z, 
     lin0.backward(theta, s, c.du, grad, ds);
     lin1.backward(theta, z, c.dv, c.l1, grad, dz);
   }
+}
+
+template <class T>
+void EquiBlock<T>::trace(const T* theta, Graph& g, int s, int z, int mod, int mod_row,
+                         int& s_out, int& z_out) const {
+  const int m = n0 + n1;
+  int u = lin0.trace(theta, g, s);
+  int v = lin1.trace(theta, g, z);
+  // the field index of each of v's 2 n1 rows ([x_1..x_n; y_1..y_n])
+  std::vector<int> field(static_cast<size_t>(2 * n1));
+  for (int k = 0; k < 2 * n1; ++k) field[static_cast<size_t>(k)] = k % n1;
+  if (mod >= 0) {
+    u = trace_film(g, u, mod, mod_row, m);
+    std::vector<int> rows1(field);
+    for (int& r : rows1) r += mod_row + 2 * m;
+    v = g.mul(v, g.affine(g.gather(mod, rows1), 1.0f, 1.0f));
+  }
+  const float eps = static_cast<float>(kNormEps);
+  const int vx = g.rows(v, 0, n1), vy = g.rows(v, n1, n1);
+  const int sq = g.add(g.mul(vx, vx), g.mul(vy, vy));
+  const int nrm = g.affine(g.unary(GraphOp::sqrt, g.affine(sq, eps * eps, 1.0f)), -eps, 1.0f);
+  s_out = g.concat({g.unary(GraphOp::elu, g.rows(u, 0, n0)), nrm});
+  const int gate = g.unary(GraphOp::sigmoid, g.rows(u, n0, n1));
+  z_out = g.mul(v, g.gather(gate, field));
 }
 
 template <class T>

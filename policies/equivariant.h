@@ -45,6 +45,8 @@ struct EquiLinear {
   void forward(const T* theta, const CRef<T>& z, Cache& cache, Mat<T>& v) const;
   void backward(const T* theta, const CRef<T>& z, const CRef<T>& dv, Cache& cache, T* grad,
                 Mat<T>* dz) const;
+  // appends the real 2out × 2in form as a dense map without bias
+  int trace(const T* theta, Graph& g, int z) const;
 };
 
 // one EMLP block: equivariant linear, optional IFiLM, gated-norm nonlinearity (above)
@@ -82,6 +84,10 @@ struct EquiBlock {
   void backward(const T* theta, const CRef<T>& s, const CRef<T>& z, Mat<T>& ds_out,
                 Mat<T>& dz_out, Cache& c, T* grad, Mat<T>* ds, Mat<T>* dz, const Mat<T>* mod,
                 Mat<T>* dmod, int mod_row) const;
+  // appends the block on graph nodes s, z (mod: the IFiLM generator node, or −1); writes
+  // the output nodes
+  void trace(const T* theta, Graph& g, int s, int z, int mod, int mod_row, int& s_out,
+             int& z_out) const;
 };
 
 // pairs (x row, y row) of a feature vector that form ρ₁ fields

@@ -34,6 +34,17 @@ void FilmGenerator<T>::backward(const T* theta, const CRef<T>& c, const CRef<T>&
 }
 
 template <class T>
+int FilmGenerator<T>::trace(const T* theta, Graph& g, int c) const {
+  return l2.trace(theta, g, g.unary(GraphOp::tanh, l1.trace(theta, g, c)));
+}
+
+int trace_film(Graph& g, int x, int gen, int first, int beta_shift) {
+  const int n = g.size(x);
+  const int gamma = g.affine(g.rows(gen, first, n), 1.0f, 1.0f);
+  return g.add(g.mul(x, gamma), g.rows(gen, first + beta_shift, n));
+}
+
+template <class T>
 void film_forward(const CRef<T>& x, const CRef<T>& dgamma, const CRef<T>& beta, MRef<T> y) {
   y.array() = x.array() * (T(1) + dgamma.array()) + beta.array();
 }

@@ -34,7 +34,13 @@ struct FilmGenerator {
   // dg: dL/d[Δγ; β] (out_dim × B); accumulates parameter gradients; writes dL/dc if asked
   void backward(const T* theta, const CRef<T>& c, const CRef<T>& dg, Cache& cache, T* grad,
                 Mat<T>* dc) const;
+  // appends the generator on graph node c; returns the [Δγ; β] node
+  int trace(const T* theta, Graph& g, int c) const;
 };
+
+// appends x ⊙ (1 + Δγ) + β, with Δγ and β rows [first, first + |x|) and
+// [first + beta_shift, ...) of the generator node gen
+int trace_film(Graph& g, int x, int gen, int first, int beta_shift);
 
 // y = x ⊙ (1 + dgamma) + beta, all shaped like x
 template <class T>

@@ -3,6 +3,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace gear::policies {
 
@@ -25,6 +26,12 @@ void select_heads(const CRef<T>& heads, const Eigen::Ref<const Eigen::VectorXi>&
     check_task(task(b), static_cast<int>(heads.rows()), b);
     value(0, b) = heads(task(b), b);
   }
+}
+
+int trace_select_heads(Graph& g, int heads) {
+  std::vector<int> rows;
+  for (int k = 0; k < g.size(heads); ++k) rows.push_back(g.rows(heads, k, 1));
+  return g.select_task(std::move(rows));
 }
 
 template <class T>

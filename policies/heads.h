@@ -38,6 +38,8 @@ template <class T>
 void select_heads(const CRef<T>& heads, const Eigen::Ref<const Eigen::VectorXi>& task,
                   MRef<T> value);
 // dheads = 0 except dheads(task(b), b) = dvalue(b)
+// graph form of select_heads: row task of the heads node
+int trace_select_heads(Graph& g, int heads);
 template <class T>
 void scatter_heads(const CRef<T>& dvalue, const Eigen::Ref<const Eigen::VectorXi>& task,
                    Mat<T>& dheads, int heads);

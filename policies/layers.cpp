@@ -52,6 +52,12 @@ void Dense<T>::backward(const T* theta, const CRef<T>& x, const CRef<T>& dy, T* 
   }
 }
 
+template <class T>
+int Dense<T>::trace(const T* theta, Graph& g, int a) const {
+  return g.dense(a, CMatMap<T>(theta + w, out, in).template cast<float>(),
+                 Eigen::Map<const Vec<T>>(theta + b, out).template cast<float>());
+}
+
 // Written with max(x, 0) = (x + |x|)/2 and min(x, 0) = (x − |x|)/2 (both exact in floating
 // point) instead of select(): Eigen 3.4 does not vectorise select, which made the
 // exponential a scalar libm call per element; abs also avoids the AVX-512 max intrinsic

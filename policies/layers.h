@@ -7,6 +7,7 @@
 #include <string>
 
 #include "physics/rng.h"
+#include "policies/graph.h"
 #include "policies/tensor.h"
 
 namespace gear::policies {
@@ -28,6 +29,8 @@ struct Dense {
   // accumulates dL/dW and dL/db into grad; writes dL/dx when dx is not null
   void backward(const T* theta, const CRef<T>& x, const CRef<T>& dy, T* grad,
                 Mat<T>* dx) const;
+  // appends y = W a + b to an inference graph (weights copied as float)
+  int trace(const T* theta, Graph& g, int a) const;
 };
 
 // ELU(x) = x for x > 0, exp(x) − 1 otherwise; the derivative is recovered from the output

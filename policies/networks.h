@@ -39,6 +39,10 @@ class Network {
   // dx is given, writes dL/dx (in_dim × B)
   virtual void backward(const T* theta, const CRef<T>& dy, Cache& cache, T* grad,
                         Mat<T>* dx) const = 0;
+  // appends forward() for one column to an inference graph: x is the node of the
+  // normalised observation (in_dim), the task comes from the graph's raw observation;
+  // returns the output node (out_dim)
+  virtual int trace(const T* theta, Graph& g, int x) const = 0;
 
  protected:
   ParamLayout layout_;

@@ -141,6 +141,44 @@ class EmlpNet final : public Network<T> {
     }
   }
 
+  int trace(const T* theta, Graph& g, int x) const override {
+    const bool prefilm = spec_.cond == EmlpConditioning::film_before_grouping;
+    const bool ifilm = spec_.cond == EmlpConditioning::ifilm;
+    const int gen = prefilm || ifilm ? gen_.trace(theta, g, g.gather(x, spec_.c_rows)) : -1;
+    int src = x;
+    if (prefilm) {
+      // the modulated rows replace theirs: concat [x; x_f'] and gather each row's source
+      const int nf = static_cast<int>(spec_.film_rows.size());
+      const int xf = trace_film(g, g.gather(x, spec_.film_rows), gen, 0, nf);
+      std::vector<int> from(static_cast<size_t>(spec_.in_dim));
+      for (int r = 0; r < spec_.in_dim; ++r) from[static_cast<size_t>(r)] = r;
+      for (int k = 0; k < nf; ++k) from[static_cast<size_t>(spec_.film_rows[k])] = spec_.in_dim + k;
+      src = g.gather(g.concat({x, xf}), std::move(from));
+    }
+    std::vector<int> zrows(zx_rows_);
+    zrows.insert(zrows.end(), zy_rows_.begin(), zy_rows_.end());
+    int s = g.gather(src, spec_.s_rows);
+    int z = g.gather(src, std::move(zrows));
+    for (size_t l = 0; l < blocks_.size(); ++l)
+      blocks_[l].trace(theta, g, s, z, ifilm ? gen : -1, mod_row_[l], s, z);
+    // raw output rows: the invariant readout's, then the vector readout's [x..; y..]
+    const int rs = r0_.trace(theta, g, s);
+    std::vector<int> from(static_cast<size_t>(raw_rows_));
+    const int S = static_cast<int>(spec_.out_s_rows.size());
+    for (int i = 0; i < S; ++i) from[static_cast<size_t>(spec_.out_s_rows[i])] = i;
+    int raw = rs;
+    if (!spec_.out_z_pairs.empty()) {
+      const int Q = static_cast<int>(spec_.out_z_pairs.size());
+      for (int q = 0; q < Q; ++q) {
+        from[static_cast<size_t>(spec_.out_z_pairs[q].x)] = S + q;
+        from[static_cast<size_t>(spec_.out_z_pairs[q].y)] = S + Q + q;
+      }
+      raw = g.concat({rs, r1_.trace(theta, g, z)});
+    }
+    const int y = g.gather(raw, std::move(from));
+    return spec_.head == HeadKind::multi_value ? trace_select_heads(g, y) : y;
+  }
+
   void backward(const T* theta, const CRef<T>& dy, typename Network<T>::Cache& cache, T* grad,
                 Mat<T>* dx) const override {
     auto& c = static_cast<C&>(cache);

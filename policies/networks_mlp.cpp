@@ -85,6 +85,19 @@ class MlpNet final : public Network<T> {
     }
   }
 
+  int trace(const T* theta, Graph& g, int x) const override {
+    const int H = spec_.hidden;
+    const int gen = film_ ? gen_.trace(theta, g, g.gather(x, spec_.c_rows)) : -1;
+    int h = g.gather(x, spec_.x_rows);
+    for (size_t l = 0; l < trunk_.size(); ++l) {
+      int z = trunk_[l].trace(theta, g, h);
+      if (film_) z = trace_film(g, z, gen, 2 * H * static_cast<int>(l), H);
+      h = g.unary(GraphOp::elu, z);
+    }
+    const int y = out_.trace(theta, g, h);
+    return spec_.head == HeadKind::multi_value ? trace_select_heads(g, y) : y;
+  }
+
   void backward(const T* theta, const CRef<T>& dy, typename Network<T>::Cache& cache, T* grad,
                 Mat<T>* dx) const override {
     auto& c = static_cast<C&>(cache);

@@ -115,6 +115,18 @@ class XingNet final : public Network<T> {
     }
   }
 
+  int trace(const T* theta, Graph& g, int x) const override {
+    int h = x;
+    for (const auto& d : shared_) h = g.unary(GraphOp::elu, d.trace(theta, g, h));
+    std::vector<int> enc;
+    for (const auto& d : task_enc_) enc.push_back(g.unary(GraphOp::elu, d.trace(theta, g, x)));
+    const int merged = g.concat({h, g.select_task(std::move(enc))});
+    std::vector<int> out;
+    for (size_t k = 0; k < head_h_.size(); ++k)
+      out.push_back(head_o_[k].trace(theta, g, g.unary(GraphOp::elu, head_h_[k].trace(theta, g, merged))));
+    return spec_.actor ? out[0] : g.select_task(std::move(out));
+  }
+
   void backward(const T* theta, const CRef<T>& dy, typename Network<T>::Cache& cache, T* grad,
                 Mat<T>* dx) const override {
     auto& c = static_cast<C&>(cache);

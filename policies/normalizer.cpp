@@ -55,6 +55,10 @@ void Normalizer::update(const CRef<float>& x) {
   refresh();
 }
 
+int Normalizer::trace(Graph& g, int x) const {
+  return g.affine(x, -shift_, scale_);
+}
+
 void Normalizer::apply(const CRef<float>& x, Mat<float>& y) const {
   if (x.rows() != dim())
     throw std::invalid_argument("Normalizer::apply: " + std::to_string(x.rows()) +

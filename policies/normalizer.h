@@ -23,6 +23,8 @@ class Normalizer {
   void update(const CRef<float>& x);
   // y = (x − mean) / std with the current statistics (identity before any update)
   void apply(const CRef<float>& x, Mat<float>& y) const;
+  // appends apply() for one column to an inference graph
+  int trace(Graph& g, int x) const;
 
   double count() const { return count_; }
   const Eigen::VectorXd& mean() const { return mean_; }

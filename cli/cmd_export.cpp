@@ -1,0 +1,219 @@
+// gear export: a trained actor for deployment (docs/deploying.md) — a dependency-free C99
+// header plus the .c that compiles it (--format c), or an ONNX model (--format onnx).
+// Everything is checked and generated in memory first; the files are then written under
+// temporary names and renamed, so a failure leaves --out as it was.
+// gear bench export: compiles the exported header with the system C compiler and measures
+// single-thread actions per second (JSON on the last line).
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "cli/commands.h"
+#include "cli/text_file.h"
+#include "deploy/c_export.h"
+#include "deploy/onnx_export.h"
+#include "harness/sha256.h"
+#include "physics/quad_params.h"
+#include "policies/agent.h"
+
+namespace gear::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ExportArgs {
+  std::string policy, format = "c", out, airframe = "gear_fpv";
+};
+
+struct Exported {
+  std::vector<std::pair<std::string, std::string>> files;  // name, content
+  deploy::CFootprint footprint;
+  long long weights = 0;  // floats in the graph
+};
+
+Exported build_export(const ExportArgs& a) {
+  if (a.format != "c" && a.format != "onnx")
+    throw std::runtime_error("--format " + a.format + ": unknown format (expected c or onnx)");
+  if (!fs::is_regular_file(a.policy))
+    throw std::runtime_error("--policy " + a.policy + ": no such policy file");
+  std::unique_ptr<policies::Agent> agent;
+  try {
+    agent = policies::load_agent(a.policy);
+  } catch (const std::exception& e) {
+    throw std::runtime_error("--policy " + a.policy + ": cannot load agent: " + e.what());
+  }
+  physics::QuadParams params;
+  try {
+    params = physics::preset(a.airframe);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string("--airframe: ") + e.what());
+  }
+  deploy::ExportMeta meta;
+  meta.variant = agent->variant();
+  meta.policy_file = a.policy;
+  meta.policy_sha256 = harness::sha256_file(a.policy);
+  meta.git_revision = git_rev();
+  meta.airframe = a.airframe;
+  meta.f_max_total_n = params.f_max_total_n();
+  meta.omega_max_rad_s = params.control.omega_cmd_max_rad_s;
+  const policies::Graph g = agent->actor_graph();
+  Exported e;
+  e.weights = g.weight_count();
+  try {
+    if (a.format == "c") {
+      e.files.emplace_back("gear_policy.h", deploy::c_header(g, meta, &e.footprint));
+      e.files.emplace_back("gear_policy.c", deploy::c_source("gear_policy.h"));
+    } else {
+      e.files.emplace_back("gear_policy.onnx", deploy::onnx_model(g, meta));
+    }
+  } catch (const std::invalid_argument& err) {
+    throw std::runtime_error("--policy " + a.policy + ": " + err.what());
+  }
+  return e;
+}
+
+void write_export(const ExportArgs& a, const Exported& e) {
+  fs::create_directories(a.out);
+  std::vector<std::pair<fs::path, fs::path>> moves;
+  for (const auto& [name, text] : e.files) {
+    const fs::path final_path = fs::path(a.out) / name;
+    const fs::path tmp = fs::path(a.out) / ("." + name + ".tmp");
+    write_text(tmp, text);
+    moves.emplace_back(tmp, final_path);
+  }
+  for (const auto& [tmp, final_path] : moves) fs::rename(tmp, final_path);
+}
+
+void run_export(const ExportArgs& a) {
+  if (a.out.empty()) throw std::runtime_error("--out: give a directory");
+  if (fs::exists(a.out) && !fs::is_directory(a.out))
+    throw std::runtime_error("--out " + a.out + ": is a file, expected a directory");
+  const Exported e = build_export(a);
+  write_export(a, e);
+  for (const auto& f : e.files) std::cout << (fs::path(a.out) / f.first).string() << "\n";
+  std::cout << "weights: " << e.weights << " floats (" << e.weights * 4 << " bytes as float32)";
+  if (a.format == "c")
+    std::cout << "; header constant data " << e.footprint.weight_bytes << " bytes, stack "
+              << e.footprint.work_floats * 4 << " bytes per call";
+  std::cout << "\n";
+}
+
+// the C benchmark: calls in sequence, each observation holding the previous action (as in
+// flight), so no call can be hoisted or overlapped with the next
+const char* kBenchMain = R"(#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+#include "gear_policy.h"
+static double now(void) {
+  struct timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+int main(int argc, char **argv) {
+  const double seconds = argc > 1 ? atof(argv[1]) : 2.0;
+  float obs[GEAR_POLICY_OBS_DIM] = {0}, act[GEAR_POLICY_ACTION_DIM] = {0}, sum = 0.0f;
+  long calls = 0, batch = 1000, i;
+  double t0, t;
+  obs[9] = obs[13] = obs[17] = 1.0f;
+  obs[22] = 1.0f;
+  t0 = now();
+  do {
+    for (i = 0; i < batch; ++i) {
+      obs[0] = 0.001f * (float)(i % 100);
+      obs[18] = act[0] > 1.0f ? 1.0f : (act[0] < -1.0f ? -1.0f : act[0]);
+      gear_policy_mean(obs, act);
+      sum += act[0];
+    }
+    calls += batch;
+    t = now() - t0;
+  } while (t < seconds);
+  printf("%ld %.6f %g\n", calls, t, (double)sum);
+  return 0;
+}
+)";
+
+struct BenchArgs {
+  std::string policy, cc = "cc", flags = "-std=c99 -O2 -march=native";
+  double seconds = 2.0;
+};
+
+void run_bench_export(const BenchArgs& b) {
+  if (!(b.seconds > 0 && b.seconds <= 600)) throw std::runtime_error("--seconds: give (0, 600]");
+  ExportArgs a;
+  a.policy = b.policy;
+  const Exported e = build_export(a);
+  char tmpl[] = "/tmp/gear-bench-export-XXXXXX";
+  if (!mkdtemp(tmpl)) throw std::runtime_error("cannot create a temporary directory");
+  const fs::path dir = tmpl;
+  for (const auto& [name, text] : e.files) write_text(dir / name, text);
+  write_text(dir / "bench.c", kBenchMain);
+  const std::string exe = (dir / "bench").string();
+  const std::string compile = b.cc + " " + b.flags + " -Wall -Wextra -Werror -o " + exe + " " +
+                              (dir / "bench.c").string() + " " + (dir / "gear_policy.c").string() +
+                              " -lm";
+  const auto t0 = std::chrono::steady_clock::now();
+  if (std::system(compile.c_str()) != 0) {
+    fs::remove_all(dir);
+    throw std::runtime_error("compiling the exported header failed: " + compile);
+  }
+  const double compile_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string run = exe + " " + std::to_string(b.seconds);
+  FILE* p = popen(run.c_str(), "r");
+  long calls = 0;
+  double secs = 0, sum = 0;
+  const int got = p ? std::fscanf(p, "%ld %lf %lf", &calls, &secs, &sum) : 0;
+  const int rc = p ? pclose(p) : -1;
+  fs::remove_all(dir);
+  if (got != 3 || rc != 0 || secs <= 0) throw std::runtime_error("the benchmark program failed");
+  nlohmann::json j{{"bench", "export"},
+                   {"policy", b.policy},
+                   {"variant", policies::load_agent(b.policy)->variant()},
+                   {"compiler", b.cc + " " + b.flags},
+                   {"compile_s", compile_s},
+                   {"threads", 1},
+                   {"calls", calls},
+                   {"actions_per_s", static_cast<double>(calls) / secs},
+                   {"weights_floats", e.weights},
+                   {"header_const_bytes", e.footprint.weight_bytes},
+                   {"stack_bytes", e.footprint.work_floats * 4},
+                   {"fits_256KiB_flash", e.footprint.weight_bytes <= 256 * 1024}};
+  std::cout << "exported " << j["variant"].get<std::string>() << ": "
+            << static_cast<long long>(j["actions_per_s"].get<double>()) << " actions/s, "
+            << e.footprint.weight_bytes << " bytes of constants\n"
+            << j.dump() << "\n";
+}
+
+}  // namespace
+
+void add_export(CLI::App& app) {
+  auto args = std::make_shared<ExportArgs>();
+  auto* cmd = app.add_subcommand("export", "write a trained actor as a C99 header or as ONNX");
+  cmd->add_option("--policy", args->policy, "agent file written by gear train")->required();
+  cmd->add_option("--format", args->format, "c (gear_policy.h + gear_policy.c) or onnx")
+      ->capture_default_str();
+  cmd->add_option("--out", args->out, "directory to write into (created if missing)")->required();
+  cmd->add_option("--airframe", args->airframe, "preset whose thrust and rate limits scale the action")
+      ->capture_default_str();
+  cmd->callback([args] { run_export(*args); });
+}
+
+void add_bench_export(CLI::App& bench) {
+  auto args = std::make_shared<BenchArgs>();
+  auto* cmd = bench.add_subcommand("export", "actions/s of the exported C actor, one thread");
+  cmd->add_option("--policy", args->policy, "agent file")->required();
+  cmd->add_option("--cc", args->cc, "C compiler")->capture_default_str();
+  cmd->add_option("--cflags", args->flags, "compiler flags")->capture_default_str();
+  cmd->add_option("--seconds", args->seconds, "measuring time")->capture_default_str();
+  cmd->callback([args] { run_bench_export(*args); });
+}
+
+}  // namespace gear::cli

@@ -1,0 +1,1 @@
+gear_add_tests(deploy DEPS gear::deploy gear::harness)

@@ -1,0 +1,119 @@
+// Tests of deploy/c_export.cpp: the header compiles as strict C99 with warnings as errors,
+// and a C program fed 10,000 recorded observations of every task reproduces the agent's
+// own act_mean (≤ 1e-5 in normalised action units) and the physical CTBR scaling, for
+// GEAR, the MLP and one agent of each remaining architecture family.
+#include "deploy/c_export.h"
+
+#include <gtest/gtest.h>
+
+#include <iostream>
+
+#include <cmath>
+#include <limits>
+
+#include "harness/observation.h"
+#include "tests/deploy/export_test_util.h"
+
+namespace gear::deploy {
+namespace {
+
+namespace obs = harness::obs;
+
+// reads N observations from argv[1], writes the means to argv[2] and the CTBR to argv[3]
+const char* kDriver = R"(#include <stdio.h>
+#include <stdlib.h>
+#include "gear_policy.h"
+int main(int argc, char **argv) {
+  float o[GEAR_POLICY_OBS_DIM], m[GEAR_POLICY_ACTION_DIM], c[GEAR_POLICY_ACTION_DIM];
+  float a[GEAR_POLICY_ACTION_DIM];
+  FILE *in, *mean, *ctbr;
+  if (argc != 4) return 2;
+  in = fopen(argv[1], "rb");
+  mean = fopen(argv[2], "wb");
+  ctbr = fopen(argv[3], "wb");
+  if (!in || !mean || !ctbr) return 3;
+  while (fread(o, sizeof o, 1, in) == 1) {
+    gear_policy_mean(o, m);
+    gear_policy_act(o, c, a);
+    fwrite(m, sizeof m, 1, mean);
+    fwrite(c, sizeof c, 1, ctbr);
+  }
+  fclose(in);
+  fclose(mean);
+  fclose(ctbr);
+  return 0;
+}
+)";
+
+TEST(CExport, HeaderCompilesAsC99AndReproducesTheAgent) {
+  const Eigen::MatrixXf& o = recorded_observations();
+  // every task is in the recording
+  for (int k = 0; k < 4; ++k) EXPECT_GT(o.row(obs::kCmd + k).sum(), 500.0f) << k;
+  for (auto& c : export_cases()) {
+    SCOPED_TRACE(c.name);
+    const fs::path dir = scratch_dir("c_" + c.name);
+    const ExportMeta meta = test_meta(*c.agent);
+    CFootprint fp;
+    std::ofstream(dir / "gear_policy.h") << c_header(c.agent->actor_graph(), meta, &fp);
+    std::ofstream(dir / "gear_policy.c") << c_source("gear_policy.h");
+    std::ofstream(dir / "driver.c") << kDriver;
+    write_floats(dir / "obs.bin", o);
+    std::string log;
+    const std::string d = dir.string();
+    ASSERT_EQ(shell("cc -std=c99 -pedantic -Wall -Wextra -Werror -O2 -o " + d + "/driver " + d +
+                        "/driver.c " + d + "/gear_policy.c -lm",
+                    &log),
+              0)
+        << log;
+    ASSERT_EQ(shell(d + "/driver " + d + "/obs.bin " + d + "/mean.bin " + d + "/ctbr.bin", &log), 0)
+        << log;
+    const Eigen::MatrixXf got = read_floats(dir / "mean.bin", obs::kActionDim, static_cast<int>(o.cols()));
+    const Eigen::MatrixXf ctbr = read_floats(dir / "ctbr.bin", obs::kActionDim, static_cast<int>(o.cols()));
+    Eigen::MatrixXf want(obs::kActionDim, o.cols());
+    c.agent->act_mean(o, want);
+    EXPECT_LE((got - want).cwiseAbs().maxCoeff(), 1e-5f);
+    std::cout << c.name << ": max |C - gear| = " << (got - want).cwiseAbs().maxCoeff() << "\n";
+    EXPECT_GT(want.cwiseAbs().maxCoeff(), 1e-2f);
+    // CTBR: clip, then thrust (a0 + 1)/2 · f_max and rates a · ω_max
+    const Eigen::MatrixXf a = want.cwiseMax(-1.0f).cwiseMin(1.0f);
+    for (Eigen::Index j = 0; j < o.cols(); ++j) {
+      EXPECT_NEAR(ctbr(0, j), 0.5f * (a(0, j) + 1) * meta.f_max_total_n, 1e-4);
+      for (int i = 1; i < 4; ++i) EXPECT_NEAR(ctbr(i, j), a(i, j) * meta.omega_max_rad_s, 1e-3);
+      if (::testing::Test::HasFailure()) break;
+    }
+    // the arena holds what is live, less than one slot per node
+    long long all = 0;
+    for (const auto& n : c.agent->actor_graph().nodes()) all += n.size;
+    EXPECT_LT(fp.work_floats, all);
+    EXPECT_GT(fp.weight_bytes, 4 * c.agent->actor_graph().weight_count() / 2);
+    fs::remove_all(dir);
+  }
+}
+
+TEST(CExport, HeaderCarriesProvenanceAndLayout) {
+  auto cases = export_cases();
+  ExportMeta meta = test_meta(*cases[0].agent);
+  meta.policy_sha256 = std::string(64, 'a');
+  meta.git_revision = "abc123";
+  const std::string h = c_header(cases[0].agent->actor_graph(), meta, nullptr);
+  EXPECT_NE(h.find("emlp-multihead-film"), std::string::npos);
+  EXPECT_NE(h.find(std::string(64, 'a')), std::string::npos);
+  EXPECT_NE(h.find("gear revision  abc123"), std::string::npos);
+  EXPECT_NE(h.find("obs[22..25] task one-hot"), std::string::npos);
+  EXPECT_EQ(h.find("malloc"), std::string::npos);
+}
+
+TEST(CExport, RefusesANonFiniteWeightOrAWrongShape) {
+  policies::Graph g(obs::kActorDim);
+  Eigen::MatrixXf w = Eigen::MatrixXf::Zero(4, obs::kActorDim);
+  w(1, 2) = std::numeric_limits<float>::quiet_NaN();
+  g.dense(0, w, Eigen::VectorXf::Zero(4));
+  ExportMeta meta;
+  EXPECT_THROW(c_header(g, meta, nullptr), std::invalid_argument);
+  policies::Graph three(obs::kActorDim);
+  three.rows(0, 0, 3);
+  EXPECT_THROW(c_header(three, meta, nullptr), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace gear::deploy
