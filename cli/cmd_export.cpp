@@ -108,7 +108,8 @@ void run_export(const ExportArgs& a) {
 
 // the C benchmark: calls in sequence, each observation holding the previous action (as in
 // flight), so no call can be hoisted or overlapped with the next
-const char* kBenchMain = R"(#include <stdio.h>
+const char* kBenchMain = R"(#define _POSIX_C_SOURCE 199309L /* clock_gettime under -std=c99 */
+#include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
 #include "gear_policy.h"
@@ -141,7 +142,7 @@ int main(int argc, char **argv) {
 )";
 
 struct BenchArgs {
-  std::string policy, cc = "cc", flags = "-std=c99 -O2 -march=native";
+  std::string policy, cc = "cc", flags = "-std=c99 -O3 -march=native";
   double seconds = 2.0;
 };
 

@@ -134,7 +134,11 @@ std::string helpers(const std::set<std::string>& used) {
   if (has("tanh"))
     o << "static void gear_policy_tanh_(const float *restrict x, int n, float *restrict y) {\n"
          "  int i;\n"
-         "  for (i = 0; i < n; ++i) y[i] = tanhf(x[i]);\n"
+         "  /* through expf: glibc's tanhf costs about six expf calls */\n"
+         "  for (i = 0; i < n; ++i) {\n"
+         "    const float t = x[i] > 40.0f ? 80.0f : 2.0f * x[i];\n"
+         "    y[i] = 1.0f - 2.0f / (expf(t) + 1.0f);\n"
+         "  }\n"
          "}\n";
   if (has("sigmoid"))
     o << "static void gear_policy_sigmoid_(const float *restrict x, int n, float *restrict y) {\n"

@@ -52,6 +52,15 @@ TEST_F(Export, OnnxFileIsWritten) {
   EXPECT_GT(fs::file_size(tmp / "o" / "gear_policy.onnx"), 10000u);
 }
 
+TEST_F(Export, BenchCompilesAndCountsActions) {
+  const auto r = gear("bench export --policy " + kGearPolicy + " --seconds 0.2");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.rfind('{')));
+  EXPECT_EQ(j.at("variant"), "emlp-multihead-film");
+  EXPECT_GT(j.at("actions_per_s").get<double>(), 0);
+  EXPECT_GT(j.at("header_const_bytes").get<long long>(), 4 * 1000);
+}
+
 TEST_F(Export, BadInputWritesNothing) {
   std::ofstream(tmp / "corrupt.policy") << "{ not a policy";
   std::ofstream(tmp / "file") << "x";
