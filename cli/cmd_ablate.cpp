@@ -7,6 +7,8 @@
 //   gear ablate eval --campaign FILE --out DIR  evaluates every published policy of the
 //     campaign and `geometric` on its suite and writes the report of `gear eval` plus
 //     table1.md / table1.json (Table I across seeds, findings) and plots/table1_success.png.
+//   Under mpirun -np K (docs/scaling.md) train gives rank r the runs r, r + K, ... and eval
+//   splits every scenario's episodes over the ranks.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -24,6 +26,7 @@
 
 #include "cli/commands.h"
 #include "cli/text_file.h"
+#include "comm/comm.h"
 #include "cli/eval_run.h"
 #include "cli/train_run.h"
 #include "harness/sha256.h"
@@ -173,7 +176,11 @@ void run_ablate_train(const AblateTrainArgs& a) {
   std::fflush(stdout);
   if (a.dry_run) return;
   const int n = a.max_runs > 0 ? std::min<int>(a.max_runs, static_cast<int>(todo.size())) : static_cast<int>(todo.size());
-  for (int i = 0; i < n; ++i) {
+  // under mpirun each rank trains every K-th run (each run on the campaign's threads);
+  // every rank prints its own progress, tagged
+  const int K = comm::size(), R = comm::rank();
+  const std::string tag = K > 1 ? "[rank " + std::to_string(R) + "] " : "";
+  for (int i = R; i < n; i += K) {
     const policies::CampaignRun& r = todo[i];
     const fs::path work = c.work_run_dir(r);
     TrainArgs t;
@@ -192,7 +199,7 @@ void run_ablate_train(const AblateTrainArgs& a) {
       t.threads = c.threads;
     }
     const auto t0 = std::chrono::steady_clock::now();
-    std::printf("ablate: run %d/%d: %s seed %llu (%s)\n", i + 1, n, r.variant.c_str(),
+    std::printf("%sablate: run %d/%d: %s seed %llu (%s)\n", tag.c_str(), i + 1, n, r.variant.c_str(),
                 static_cast<unsigned long long>(r.seed), t.resume ? "resuming" : "from scratch");
     std::fflush(stdout);
     if (!(t.resume && train_run_finished(t.out))) run_train(t);
@@ -203,10 +210,11 @@ void run_ablate_train(const AblateTrainArgs& a) {
     for (double w : done_wall) mean += w;
     mean /= static_cast<double>(done_wall.size());
     const double session = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("ablate: run %d/%d done: %s seed %llu, %s recorded (%s this call) -> %s; %d runs left, ETA %s\n",
-                i + 1, n, r.variant.c_str(), static_cast<unsigned long long>(r.seed), fmt_duration(wall).c_str(),
-                fmt_duration(session).c_str(), c.policy_dir(r).c_str(), static_cast<int>(todo.size()) - i - 1,
-                fmt_duration(mean * (static_cast<double>(todo.size()) - i - 1)).c_str());
+    const int left = (n - 1 - i) / K;  // this rank's runs still to train
+    std::printf("%sablate: run %d/%d done: %s seed %llu, %s recorded (%s this call) -> %s; %d runs left, ETA %s\n",
+                tag.c_str(), i + 1, n, r.variant.c_str(), static_cast<unsigned long long>(r.seed),
+                fmt_duration(wall).c_str(), fmt_duration(session).c_str(), c.policy_dir(r).c_str(), left,
+                fmt_duration(mean * left).c_str());
     std::fflush(stdout);
   }
 }

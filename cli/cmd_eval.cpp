@@ -27,7 +27,9 @@
 #include "harness/scenario.h"
 #include "harness/sha256.h"
 #include "metrics/regression.h"
+#include "comm/comm.h"
 #include "deploy/c_policy.h"
+#include "harness/episode_codec.h"
 #include "metrics/task_metrics.h"
 #include "policies/agent.h"
 #include "reports/eval_report.h"
@@ -146,6 +148,27 @@ void print_row(const std::string& label, const std::string& scenario,
 
 }  // namespace
 
+// every rank runs its block of the scenario's episodes (comm::block); every rank returns
+// all of them, in index order, bit for bit what one process computes (an episode depends
+// only on (seed, index) and the policy)
+harness::RunResult run_on_ranks(const harness::Scenario& sc, const harness::Policy& policy,
+                                harness::RunOptions opt) {
+  const int k = comm::size();
+  if (k == 1) return harness::run_scenario(sc, policy, opt);
+  const auto t0 = std::chrono::steady_clock::now();
+  const long long n = opt.episodes < 0 ? sc.episodes : opt.episodes;
+  comm::block(n, comm::rank(), k, &opt.first, &opt.count);
+  const harness::RunResult mine = harness::run_scenario(sc, policy, opt);
+  harness::RunResult all;
+  for (const auto& part : comm::allgather(harness::encode_episodes(mine.episodes)))
+    harness::decode_episodes(part, all.episodes);
+  std::vector<double> steps{static_cast<double>(mine.env_steps)};
+  comm::allreduce_sum(steps);
+  all.env_steps = static_cast<long long>(steps[0]);
+  all.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return all;
+}
+
 reports::EvalReport evaluate(const EvalArgs& a, const std::string& sub) {
   if (a.policies.empty()) throw std::runtime_error("--policy: give at least one policy");
   if (a.scenarios.empty()) throw std::runtime_error("--scenario: give at least one scenario file");
@@ -159,6 +182,10 @@ reports::EvalReport evaluate(const EvalArgs& a, const std::string& sub) {
   for (const auto& path : a.scenarios) {
     scenarios.push_back(load_scenario_checked(path));
     if (a.seed) scenarios.back().seed = *a.seed;
+    const int n = a.episodes > 0 ? a.episodes : scenarios.back().episodes;
+    if (comm::size() > n)
+      throw std::runtime_error("mpirun -np " + std::to_string(comm::size()) + ": more ranks than the " +
+                               std::to_string(n) + " episodes of " + path);
   }
   std::vector<LoadedPolicy> loaded;
   std::set<std::string> labels;
@@ -184,6 +211,7 @@ reports::EvalReport evaluate(const EvalArgs& a, const std::string& sub) {
   report.command_line = a.command_line.empty() ? command_line(a, sub) : a.command_line;
   report.seed = a.seed;
   if (a.episodes > 0) report.episodes = a.episodes;
+  report.ranks = comm::size();
   report.threads = a.threads > 0 ? a.threads
                                  : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   report.build = reports::this_build(git_rev());
@@ -195,8 +223,10 @@ reports::EvalReport evaluate(const EvalArgs& a, const std::string& sub) {
   opt.threads = report.threads;
   opt.record_trajectories = a.record;
 
-  std::printf("gear %s: %zu policies x %zu scenarios, %d threads\n", sub.c_str(), loaded.size(),
+  std::printf("gear %s: %zu policies x %zu scenarios, %d threads", sub.c_str(), loaded.size(),
               scenarios.size(), report.threads);
+  if (comm::size() > 1) std::printf(" on each of %d MPI ranks", comm::size());
+  std::printf("\n");
   std::printf("  %-22s %-16s %-4s %6s  %-26s  %-12s  %s\n", "policy", "scenario", "split",
               "eps", "success [95 % Wilson]", "", "primary error (mean)");
   for (auto& lp : loaded) {
@@ -207,7 +237,7 @@ reports::EvalReport evaluate(const EvalArgs& a, const std::string& sub) {
         geometric = std::make_unique<harness::GeometricController>(physics::preset(sc.preset),
                                                                    sc.task_params);
       const harness::Policy& policy = lp.agent_policy ? *lp.agent_policy : *geometric;
-      harness::RunResult rr = harness::run_scenario(sc, policy, opt);
+      harness::RunResult rr = run_on_ranks(sc, policy, opt);
       reports::TaskRun run;
       run.scenario = static_cast<int>(s);
       run.metrics = metrics::compute_task_metrics(sc.task, rr.episodes);
@@ -232,6 +262,7 @@ reports::EvalReport evaluate(const EvalArgs& a, const std::string& sub) {
 
 void write(const reports::EvalReport& report, const EvalArgs& a,
            std::vector<std::pair<std::string, std::string>> extra) {
+  if (comm::rank() != 0) return;  // rank 0 writes the report; the others hold the same one
   reports::WriteOptions wo;
   wo.paper_table = a.paper_table;
   wo.plots = a.plots;
@@ -357,7 +388,7 @@ void run_check(EvalArgs a, const CheckArgs& c) {
     metrics::Baseline updated = metrics::make_baseline(base.scenarios, current);
     for (const auto& p : report.policies)
       if (!p.policy_sha256.empty()) updated.sha256[p.policy] = p.policy_sha256;
-    metrics::save_baseline(updated, c.baseline);
+    if (comm::rank() == 0) metrics::save_baseline(updated, c.baseline);
     std::printf("updated %s from this run\n", c.baseline.c_str());
     return;
   }

@@ -37,11 +37,16 @@ TrajectorySample sample_of(const EnvCore& core, const physics::QuadState& s, int
 }  // namespace
 
 RunResult run_scenario(const Scenario& sc, const Policy& policy, const RunOptions& opt) {
-  const int n_eps = opt.episodes < 0 ? sc.episodes : opt.episodes;
-  if (n_eps == 0) return {};
+  const int n_all = opt.episodes < 0 ? sc.episodes : opt.episodes;
   if (opt.batch < 1)
     throw std::invalid_argument("run_scenario: batch must be >= 1, got " +
                                 std::to_string(opt.batch));
+  if (opt.first < 0 || opt.first > n_all || (opt.count >= 0 && opt.first + opt.count > n_all))
+    throw std::invalid_argument("run_scenario: episode block outside [0, " + std::to_string(n_all) + ")");
+  // episodes are numbered globally; slot arithmetic below is local to the block
+  const int first = static_cast<int>(opt.first);
+  const int n_eps = static_cast<int>(opt.count < 0 ? n_all - opt.first : opt.count);
+  if (n_eps == 0) return {};
   const auto t0 = std::chrono::steady_clock::now();
   const physics::QuadParams nominal = physics::preset(sc.preset);
   const double dt = nominal.control.policy_dt_s;
@@ -61,16 +66,16 @@ RunResult run_scenario(const Scenario& sc, const Policy& policy, const RunOption
   Eigen::Matrix4Xd phys = Eigen::Matrix4Xd::Zero(4, B);
 
   auto start = [&](int slot, int i) {
-    Rng rng = Rng::stream(sc.seed, static_cast<std::uint64_t>(i));
+    Rng rng = Rng::stream(sc.seed, static_cast<std::uint64_t>(first + i));
     const EpisodeSpec spec = draw_episode(sc, nominal, rng);
     sim.reset(slot, spec.params, spec.start);
     cores[slot].begin(spec, rng, dt);
     episode_of[slot] = i;
     EpisodeResult& r = res.episodes[i];
-    r.index = i;
+    r.index = first + i;
     r.cmd = spec.cmd;
     r.in_distribution = in_distribution(sc, spec.cmd.scalar);
-    if (i < opt.record_trajectories) r.trajectory.reserve(cores[slot].horizon_steps() + 1);
+    if (first + i < opt.record_trajectories) r.trajectory.reserve(cores[slot].horizon_steps() + 1);
   };
   // observe, act on this worker's columns, map to physical actions
   auto observe_act = [&](int b, int e) {
@@ -86,7 +91,7 @@ RunResult run_scenario(const Scenario& sc, const Policy& policy, const RunOption
       cores[s].set_action(act_m.col(s).cast<double>());
       phys.col(s) = physical_action(cores[s].action(), sim.params(s));
       const int i = episode_of[s];
-      if (i < opt.record_trajectories)
+      if (first + i < opt.record_trajectories)
         res.episodes[i].trajectory.push_back(
             sample_of(cores[s], sim.state(s), cores[s].steps(), dt));
     }

@@ -15,10 +15,14 @@ struct RunOptions {
   int threads = 0;             // <= 0: all cores
   int batch = 1024;            // episodes simulated side by side
   int record_trajectories = 6; // the first k episodes keep their trajectory
+  // a block of the episodes (MPI ranks each run one, comm/comm.h): indices
+  // [first, first + count); count < 0: to the last
+  long long first = 0;
+  long long count = -1;
 };
 
 struct RunResult {
-  std::vector<EpisodeResult> episodes;  // in episode-index order
+  std::vector<EpisodeResult> episodes;  // the block's, in episode-index order
   long long env_steps = 0;              // policy steps simulated
   double wall_s = 0;
 };

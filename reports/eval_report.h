@@ -53,7 +53,8 @@ struct EvalReport {
   std::vector<ScenarioRecord> scenarios;
   std::optional<std::uint64_t> seed;  // --seed, when it overrode the scenarios' seeds
   std::optional<int> episodes;        // --episodes, when it overrode the scenarios' counts
-  int threads = 0;                    // worker threads used
+  int threads = 0;                    // worker threads used (per rank)
+  int ranks = 1;                      // MPI ranks the episodes were split over
   BuildInfo build;
   std::string started_utc;  // ISO 8601
   std::string command_line;

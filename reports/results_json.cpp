@@ -70,6 +70,7 @@ nlohmann::json results_json(const EvalReport& r) {
   j["seed"] = r.seed ? json(*r.seed) : json(nullptr);
   j["episodes"] = r.episodes ? json(*r.episodes) : json(nullptr);
   j["threads"] = r.threads;
+  j["ranks"] = r.ranks;
   j["git_rev"] = r.build.git_rev;
   j["build"] = {{"git_rev", r.build.git_rev},
                 {"compiler", r.build.compiler},

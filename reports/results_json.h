@@ -4,7 +4,7 @@
 //   policies: [{policy, policy_sha256, variant, label, env_steps, wall_s, env_steps_per_s}];
 //   scenarios: [{path, sha256, name, task, episodes, seed, cmd [lo, hi], train [lo, hi]}];
 //   seed, episodes: the command-line overrides (null when the scenarios' own were used);
-//   threads, git_rev, build {...}, started_utc, command_line, env_steps, wall_s,
+//   threads (per rank), ranks (MPI), git_rev, build {...}, started_utc, command_line, env_steps, wall_s,
 //   env_steps_per_s;
 //   results: one object per policy × task × split: policy, variant, label, scenario, task,
 //   split, episodes, successes, success_rate (fraction), success_ci [lo, hi], scd,

@@ -14,26 +14,7 @@ using nlohmann::json;
 
 class Ablate : public GearCli {
  protected:
-  fs::path campaign(const json& patch = json::object()) {
-    json r = json::parse(slurp(kSrc + "/policies/configs/hover_smoke.json"));
-    r.erase("total_steps");
-    r["threads"] = 1;
-    r["checkpoint_every"] = 1;
-    r["stages"] = {{{"name", "base"}, {"total_steps", 8192}}, {{"name", "tune"}, {"total_steps", 8192}}};
-    std::ofstream(tmp / "recipe.json") << r.dump(2);
-    json c = {{"name", "tiny"},
-              {"variants", {"mlp-multihead-film", "emlp-multihead-film"}},
-              {"seeds", {1, 2}},
-              {"recipe", (tmp / "recipe.json").string()},
-              {"suite", {"scenarios/smoke/hover.json"}},
-              {"episodes", 16},
-              {"threads", 1},
-              {"policies_dir", (tmp / "policies").string()},
-              {"work_dir", (tmp / "work").string()}};
-    c.merge_patch(patch);
-    std::ofstream(tmp / "campaign.json") << c.dump(2);
-    return tmp / "campaign.json";
-  }
+  fs::path campaign(const json& patch = json::object()) { return tiny_campaign(tmp, patch); }
 };
 
 TEST_F(Ablate, TrainsWhatIsMissingResumesAndEvaluatesAcrossSeeds) {

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -49,6 +50,29 @@ inline std::vector<double> csv_column(const fs::path& csv, const std::string& na
   return v;
 }
 
+// a tiny campaign in dir: the hover smoke config split into two stages of 8192 steps, two
+// variants x two seeds, the smoke hover scenario (16 episodes); patch is merged over it
+inline fs::path tiny_campaign(const fs::path& dir, const nlohmann::json& patch = nlohmann::json::object()) {
+  nlohmann::json r = nlohmann::json::parse(slurp(kSrc + "/policies/configs/hover_smoke.json"));
+  r.erase("total_steps");
+  r["threads"] = 1;
+  r["checkpoint_every"] = 1;
+  r["stages"] = {{{"name", "base"}, {"total_steps", 8192}}, {{"name", "tune"}, {"total_steps", 8192}}};
+  std::ofstream(dir / "recipe.json") << r.dump(2);
+  nlohmann::json c = {{"name", "tiny"},
+                      {"variants", {"mlp-multihead-film", "emlp-multihead-film"}},
+                      {"seeds", {1, 2}},
+                      {"recipe", (dir / "recipe.json").string()},
+                      {"suite", {"scenarios/smoke/hover.json"}},
+                      {"episodes", 16},
+                      {"threads", 1},
+                      {"policies_dir", (dir / "policies").string()},
+                      {"work_dir", (dir / "work").string()}};
+  c.merge_patch(patch);
+  std::ofstream(dir / "campaign.json") << c.dump(2);
+  return dir / "campaign.json";
+}
+
 class GearCli : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -60,9 +84,11 @@ class GearCli : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(tmp); }
 
-  GearRun gear(const std::string& args) {
+  GearRun gear(const std::string& args) { return gear_with("'" + kGear + "'", args); }
+  // runs launcher (e.g. "mpirun -np 2 '.../gear'") with args
+  GearRun gear_with(const std::string& launcher, const std::string& args) {
     const std::string o = (tmp / "stdout.txt").string(), e = (tmp / "stderr.txt").string();
-    const std::string cmd = "cd '" + kSrc + "' && '" + kGear + "' " + args + " >'" + o +
+    const std::string cmd = "cd '" + kSrc + "' && " + launcher + " " + args + " >'" + o +
                             "' 2>'" + e + "'";
     const int status = std::system(cmd.c_str());
     GearRun r;

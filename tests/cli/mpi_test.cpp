@@ -1,0 +1,71 @@
+// End-to-end tests of the MPI ranks (comm/, docs/scaling.md) through mpirun -np 2: an
+// evaluation split over two ranks gives results.json "results" identical to one process
+// (any --threads), ablate train spreads a campaign's runs over the ranks, and a job the
+// ranks cannot split (more ranks than episodes, a one-process subcommand) fails from rank
+// 0 with a non-zero exit and nothing written. Skipped when gear was built without MPI.
+#include <nlohmann/json.hpp>
+
+#include "gear_cli.h"
+
+namespace {
+
+using namespace gear_cli_test;
+using nlohmann::json;
+
+class Mpi : public GearCli {
+ protected:
+  void SetUp() override {
+#ifndef GEAR_TEST_MPI
+    GTEST_SKIP() << "gear built without MPI (GEAR_MPI=OFF)";
+#endif
+    GearCli::SetUp();
+  }
+  GearRun mpi(int k, const std::string& args) {
+    return gear_with("mpirun --allow-run-as-root --oversubscribe -np " + std::to_string(k) + " '" + kGear + "'",
+                     args);
+  }
+};
+
+const std::string kScenarios =
+    " --scenario scenarios/smoke/hover.json --scenario scenarios/smoke/flip.json --episodes 40 --no-plots";
+
+TEST_F(Mpi, EvalOnTwoRanksEqualsOneProcess) {
+  const std::string pol = " --policy geometric --policy policies/emlp-multihead-film/policy";
+  const GearRun two = mpi(2, "eval" + pol + kScenarios + " --threads 1 --out " + (tmp / "two").string());
+  ASSERT_EQ(two.rc, 0) << two.err;
+  EXPECT_NE(two.out.find("on each of 2 MPI ranks"), std::string::npos) << two.out;
+  for (const char* threads : {"1", "2"}) {
+    const fs::path one = tmp / (std::string("one") + threads);
+    const GearRun r = gear("eval" + pol + kScenarios + " --threads " + threads + " --out " + one.string());
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const json a = json::parse(slurp(one / "results.json")), b = json::parse(slurp(tmp / "two" / "results.json"));
+    EXPECT_EQ(a.at("results"), b.at("results")) << threads;
+    EXPECT_EQ(a.at("ranks"), 1);
+    EXPECT_EQ(b.at("ranks"), 2);
+  }
+}
+
+TEST_F(Mpi, AblateTrainSpreadsRunsOverRanks) {
+  const fs::path c = tiny_campaign(tmp);
+  const GearRun r = mpi(2, "ablate train --campaign '" + c.string() + "'");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("[rank 0] ablate: run 1/4"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[rank 1] ablate: run 2/4"), std::string::npos) << r.out;
+  for (const char* v : {"mlp-multihead-film", "emlp-multihead-film"})
+    for (const char* s : {"seed1", "seed2"}) EXPECT_TRUE(fs::exists(tmp / "policies" / v / s / "policy")) << v << s;
+}
+
+TEST_F(Mpi, JobsTheRanksCannotSplitFailFromRankZero) {
+  const GearRun few = mpi(2, "eval --policy geometric --scenario scenarios/smoke/hover.json --episodes 1 --out " +
+                                 (tmp / "out").string());
+  EXPECT_NE(few.rc, 0);
+  EXPECT_NE(few.err.find("gear: error: mpirun -np 2: more ranks than the 1 episodes"), std::string::npos) << few.err;
+  EXPECT_FALSE(fs::exists(tmp / "out"));
+  const GearRun one = mpi(2, "train --variant emlp-multihead-film --config policies/configs/hover_smoke.json --out " +
+                                 (tmp / "train").string());
+  EXPECT_NE(one.rc, 0);
+  EXPECT_NE(one.err.find("gear train runs in one process"), std::string::npos) << one.err;
+  EXPECT_FALSE(fs::exists(tmp / "train"));
+}
+
+}  // namespace

@@ -1,0 +1,1 @@
+gear_add_tests(comm DEPS gear::comm)
