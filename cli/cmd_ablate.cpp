@@ -210,7 +210,7 @@ void run_ablate_train(const AblateTrainArgs& a) {
     for (double w : done_wall) mean += w;
     mean /= static_cast<double>(done_wall.size());
     const double session = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const int left = (n - 1 - i) / K;  // this rank's runs still to train
+    const int left = (static_cast<int>(todo.size()) - 1 - i) / K;  // this rank's share still to train
     std::printf("%sablate: run %d/%d done: %s seed %llu, %s recorded (%s this call) -> %s; %d runs left, ETA %s\n",
                 tag.c_str(), i + 1, n, r.variant.c_str(), static_cast<unsigned long long>(r.seed),
                 fmt_duration(wall).c_str(), fmt_duration(session).c_str(), c.policy_dir(r).c_str(), left,
