@@ -1,7 +1,11 @@
 // gear train: PPO training of one variant (policies/trainer.h) with a training config or a
 // staged recipe into a run directory (layout and resume: cli/train_run.h); --init starts a
 // one-stage run from a trained policy instead of fresh weights (fine-tuning, recorded in
-// config.json). Also gear curves: the training-curve PNGs of one or more train_log.csv files.
+// config.json). Under mpirun -np K, one run trained data-parallel over the ranks
+// (docs/scaling.md). Also gear curves: the training-curve PNGs of one or more train_log.csv files.
+#include <unistd.h>
+
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <utility>
@@ -9,9 +13,36 @@
 
 #include "cli/commands.h"
 #include "cli/train_run.h"
+#include "comm/comm.h"
 #include "reports/training_curves.h"
 
 namespace gear::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+// under mpirun: one data-parallel run (policies/trainer.h). Every rank runs the same
+// trainer; rank 0 writes --out, the others an identical private copy that is discarded
+// (on --resume copied from --out first, before any rank starts).
+void run_train_on_ranks(const TrainArgs& a) {
+  if (comm::size() == 1) return run_train(a);
+  comm::set_split_training(true);
+  TrainArgs mine = a;
+  fs::path scratch;
+  if (comm::rank() != 0) {
+    scratch = fs::temp_directory_path() /
+              ("gear-train-rank" + std::to_string(comm::rank()) + "-" + std::to_string(::getpid()));
+    fs::remove_all(scratch);
+    fs::create_directories(scratch);
+    mine.out = (scratch / "run").string();
+    if (a.resume && fs::exists(a.out)) fs::copy(a.out, mine.out, fs::copy_options::recursive);
+  }
+  comm::allgather("");  // every copy is taken before rank 0 touches --out
+  run_train(mine);
+  if (!scratch.empty()) fs::remove_all(scratch);
+}
+
+}  // namespace
 
 void add_train(CLI::App& app) {
   auto args = std::make_shared<TrainArgs>();
@@ -29,7 +60,7 @@ void add_train(CLI::App& app) {
   cmd->add_option("--init", args->init, "start from this policy (same variant and sizes): fine-tuning")
       ->check(CLI::ExistingFile)
       ->excludes("--resume");
-  cmd->callback([args] { run_train(*args); });
+  cmd->callback([args] { run_train_on_ranks(*args); });
 
   auto cargs = std::make_shared<std::pair<std::vector<std::string>, std::string>>();
   auto* curves = app.add_subcommand("curves", "training-curve PNGs from train_log.csv files (seeds -> 95% CI)");

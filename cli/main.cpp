@@ -21,9 +21,10 @@ namespace {
 void check_ranks(int argc, char** argv) {
   if (gear::comm::size() == 1) return;
   const std::string a = argc > 1 ? argv[1] : "", b = argc > 2 ? argv[2] : "";
-  if (a == "eval" || a == "check" || (a == "ablate" && (b == "eval" || b == "train"))) return;
+  if (a == "eval" || a == "check" || a == "train" || (a == "ablate" && (b == "eval" || b == "train")))
+    return;
   throw std::runtime_error("mpirun -np " + std::to_string(gear::comm::size()) + ": gear " + a +
-                           " runs in one process (ranks split: eval, check, ablate eval, "
+                           " runs in one process (ranks split: eval, check, train, ablate eval, "
                            "ablate train)");
 }
 

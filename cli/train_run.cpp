@@ -1,6 +1,7 @@
 // Running a training recipe into a run directory (cli/train_run.h): one stage as a plain
 // run, or the stages of a recipe one after the other, each resumable.
 #include "cli/train_run.h"
+#include "comm/comm.h"
 
 #include <unistd.h>
 
@@ -77,6 +78,7 @@ class Progress {
   Progress(const Trainer& t, std::string label)
       : trainer_(t), label_(std::move(label)), tty_(isatty(STDERR_FILENO) == 1) {}
   void row(const TrainLogRow& r, double session_s, std::int64_t session_steps) {
+    if (quiet_) return;
     const TrainConfig& c = trainer_.config();
     const double frac = std::min(1.0, double(r.steps) / double(c.total_steps));
     const double rate = session_steps > 0 ? double(session_steps) / session_s : 0.0;
@@ -95,11 +97,13 @@ class Progress {
     }
   }
   void finish() {
-    if (tty_) std::cerr << "\n";
+    if (tty_ && !quiet_) std::cerr << "\n";
   }
 
  private:
   const Trainer& trainer_;
+  // a data-parallel run reports from rank 0 only (the other ranks hold the same numbers)
+  const bool quiet_ = comm::split_training() && comm::rank() != 0;
   std::string label_;
   bool tty_;
 };

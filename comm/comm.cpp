@@ -10,8 +10,12 @@
 
 namespace gear::comm {
 namespace {
-bool g_mpi = false;  // init() started MPI
+bool g_mpi = false;    // init() started MPI
+bool g_split = false;  // set_split_training()
 }  // namespace
+
+void set_split_training(bool on) { g_split = on; }
+bool split_training() { return g_split && size() > 1; }
 
 bool built_with_mpi() {
 #ifdef GEAR_MPI

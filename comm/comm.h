@@ -24,6 +24,12 @@ std::vector<std::string> allgather(const std::string& mine);
 // element-wise sum over ranks, in place, the same result on every rank
 void allreduce_sum(std::vector<double>& v);
 
+// whether `gear train` splits one training run over the ranks (data-parallel PPO,
+// policies/trainer.h); off by default, so that `ablate train` ranks each train their own
+// runs; set once by the command before any trainer is built
+void set_split_training(bool on);
+bool split_training();
+
 // episodes [first, first + count) of n that rank r of k takes: contiguous blocks, the first
 // n mod k ranks one longer
 void block(long long n, int r, int k, long long* first, long long* count);

@@ -84,12 +84,12 @@ struct VecEnv::Impl {
   std::vector<std::uint8_t> terminated, truncated, ended;
   std::vector<FinishedEpisode> finished_slot, finished;
 
-  Impl(const TrainTasks& c, int n_envs, int threads, std::uint64_t seed)
+  Impl(const TrainTasks& c, int n_envs, int threads, std::uint64_t seed, int first_env)
       : cfg(c), n(n_envs), sim(n_envs, threads, c.nominal) {
     cores.resize(n);
     env_seed.resize(n);
     episode_count.assign(n, 0);
-    for (int i = 0; i < n; ++i) env_seed[i] = Rng::stream(seed, i).next();
+    for (int i = 0; i < n; ++i) env_seed[i] = Rng::stream(seed, first_env + i).next();
     tasks.assign(n, Task::hover);
     phys_actions.setZero(4, n);
     actor.setZero(obs::kActorDim, n);
@@ -122,9 +122,11 @@ struct VecEnv::Impl {
   }
 };
 
-VecEnv::VecEnv(const TrainTasks& config, int n_envs, int n_threads, std::uint64_t seed) {
+VecEnv::VecEnv(const TrainTasks& config, int n_envs, int n_threads, std::uint64_t seed,
+               int first_env) {
   validate(config, n_envs);
-  impl_ = std::make_unique<Impl>(config, n_envs, n_threads, seed);
+  if (first_env < 0) throw std::invalid_argument("VecEnv: first_env must be >= 0");
+  impl_ = std::make_unique<Impl>(config, n_envs, n_threads, seed, first_env);
   reset_all();
 }
 

@@ -34,7 +34,10 @@ double sample_train_command(Task task, const CommandRange& range, Rng& rng);
 
 class VecEnv {
  public:
-  VecEnv(const TrainTasks& config, int n_envs, int n_threads, std::uint64_t seed);
+  // first_env: the global index of env 0 (MPI ranks each hold a block of one batch of
+  // envs, comm/comm.h); env i draws from the stream of env first_env + i
+  VecEnv(const TrainTasks& config, int n_envs, int n_threads, std::uint64_t seed,
+         int first_env = 0);
   ~VecEnv();
 
   int size() const;

@@ -1,1 +1,1 @@
-gear_add_library(policies DEPS gear::harness nlohmann_json::nlohmann_json)
+gear_add_library(policies DEPS gear::harness gear::comm nlohmann_json::nlohmann_json)

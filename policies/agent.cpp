@@ -288,7 +288,8 @@ void AgentImpl::backward_train(Workspace& w, const Eigen::Ref<const Eigen::Matri
 }
 
 double AgentImpl::apply_gradients(const std::vector<Workspace*>& ws, double learning_rate,
-                                  double max_grad_norm) {
+                                  double max_grad_norm,
+                                  const std::function<void(Eigen::VectorXf&)>& reduce) {
   if (ws.empty()) throw std::invalid_argument("Agent::apply_gradients: no workspaces");
   grad_sum_.setZero(theta_.size());
   for (auto* w : ws) {
@@ -298,6 +299,7 @@ double AgentImpl::apply_gradients(const std::vector<Workspace*>& ws, double lear
       throw std::invalid_argument("Agent::apply_gradients: workspace without gradients");
     grad_sum_ += g;
   }
+  if (reduce) reduce(grad_sum_);
   if (!grad_sum_.allFinite())
     throw std::runtime_error("Agent::apply_gradients: non-finite gradient (variant " +
                              spec_.name + ")");

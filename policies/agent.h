@@ -8,6 +8,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -87,8 +88,11 @@ class Agent {
                               const Eigen::Ref<const Eigen::VectorXf>& d_log_std) const = 0;
   // sum the workspaces' gradients, clip the global norm, one Adam step; returns the
   // pre-clip gradient norm
+  // reduce, when given, is applied to the summed gradient before clipping (data-parallel
+  // training sums it over MPI ranks there)
   virtual double apply_gradients(const std::vector<Workspace*>& ws, double learning_rate,
-                                 double max_grad_norm) = 0;
+                                 double max_grad_norm,
+                                 const std::function<void(Eigen::VectorXf&)>& reduce = nullptr) = 0;
   // running mean/std from a batch of raw observations (SPEC §4: ρ₁ pairs keep zero mean
   // and one shared scale)
   virtual void update_normalizer(const Eigen::Ref<const Eigen::MatrixXf>& actor_obs,

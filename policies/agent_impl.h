@@ -42,7 +42,8 @@ class AgentImpl final : public Agent {
                       const Eigen::Ref<const Eigen::VectorXf>& d_value,
                       const Eigen::Ref<const Eigen::VectorXf>& d_log_std) const override;
   double apply_gradients(const std::vector<Workspace*>& ws, double learning_rate,
-                         double max_grad_norm) override;
+                         double max_grad_norm,
+                         const std::function<void(Eigen::VectorXf&)>& reduce = nullptr) override;
   void update_normalizer(const Eigen::Ref<const Eigen::MatrixXf>& actor_obs,
                          const Eigen::Ref<const Eigen::MatrixXf>& critic_obs) override;
   void save(const std::string& path) const override;

@@ -7,10 +7,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <functional>
+#include <tuple>
 #include <numeric>
 #include <stdexcept>
 #include <string>
 
+#include "comm/comm.h"
 #include "harness/observation.h"
 #include "policies/trainer_internal.h"
 
@@ -55,6 +59,14 @@ Trainer::Trainer(const TrainConfig& config, std::unique_ptr<Agent> agent)
   if (!agent_) throw std::invalid_argument("Trainer: no agent");
   n_ = config_.ppo.n_envs;
   t_len_ = config_.ppo.rollout_steps;
+  if (comm::split_training()) {
+    rank_ = comm::rank();
+    ranks_ = comm::size();
+  }
+  if (ranks_ > n_)
+    throw std::invalid_argument("mpirun -np " + std::to_string(ranks_) + ": more ranks than ppo.n_envs (" +
+                                std::to_string(n_) + ")");
+  std::tie(e_lo_, e_hi_) = split_range(n_, ranks_, rank_);
   const Eigen::Index b = static_cast<Eigen::Index>(n_) * t_len_;
   obs_actor_.resize(obs::kActorDim, b);
   obs_critic_.resize(obs::kCriticDim, b);
@@ -80,10 +92,12 @@ Trainer::Trainer(const TrainConfig& config, std::unique_ptr<Agent> agent)
 
   const int threads = pool_.size();
   const int mb = static_cast<int>(b / config_.ppo.minibatches);
-  const int part_max = (mb + threads - 1) / threads;
+  const int part_max = ((mb + ranks_ - 1) / ranks_ + threads - 1) / threads;
   for (int k = 0; k < threads; ++k) {
     auto tb = std::make_unique<ThreadBuffers>();
-    std::tie(tb->e0, tb->e1) = split_range(n_, threads, k);
+    std::tie(tb->e0, tb->e1) = split_range(e_hi_ - e_lo_, threads, k);
+    tb->e0 += e_lo_;
+    tb->e1 += e_lo_;
     const int ne = tb->e1 - tb->e0;
     tb->boot_obs.resize(obs::kCriticDim, ne);
     tb->boot_task.resize(ne);
@@ -116,8 +130,8 @@ std::int64_t Trainer::total_iterations() const {
 void Trainer::start_segment() {
   const std::uint64_t segment = static_cast<std::uint64_t>(iteration_ / config_.checkpoint_every);
   env_.reset();  // free the old one first: only one set of Bullet worlds at a time
-  env_ = std::make_unique<harness::VecEnv>(config_.tasks, n_, config_.threads,
-                                           derive_seed(config_.seed, kTagEnv, segment));
+  env_ = std::make_unique<harness::VecEnv>(config_.tasks, e_hi_ - e_lo_, config_.threads,
+                                           derive_seed(config_.seed, kTagEnv, segment), e_lo_);
   env_->set_curriculum(curriculum_);
   env_->reset_all();
   const std::uint64_t noise_seed = derive_seed(config_.seed, kTagNoise, segment);
@@ -133,10 +147,11 @@ double Trainer::denormalize(double v, int task) const {
 void Trainer::observe_and_act(int t, int e0, int e1, ThreadBuffers& tb) {
   const int n = e1 - e0;
   const Eigen::Index c0 = static_cast<Eigen::Index>(t) * n_ + e0;
-  obs_actor_.middleCols(c0, n) = env_->actor_obs().middleCols(e0, n);
-  obs_critic_.middleCols(c0, n) = env_->critic_obs().middleCols(e0, n);
+  // env_ holds this rank's block: its column of env e is e − e_lo_
+  obs_actor_.middleCols(c0, n) = env_->actor_obs().middleCols(e0 - e_lo_, n);
+  obs_critic_.middleCols(c0, n) = env_->critic_obs().middleCols(e0 - e_lo_, n);
   const std::vector<harness::Task>& tasks = env_->tasks();
-  for (int e = e0; e < e1; ++e) task_(e, t) = static_cast<int>(tasks[e]);
+  for (int e = e0; e < e1; ++e) task_(e, t) = static_cast<int>(tasks[e - e_lo_]);
   agent_->act_mean(obs_actor_.middleCols(c0, n), mean_.middleCols(c0, n));
   if (teacher_ && guide_coef(config_.guide, double(steps_) / double(config_.total_steps)) > 0) {
     teacher_->act(obs_actor_.middleCols(c0, n), teacher_action_.middleCols(c0, n));
@@ -176,16 +191,17 @@ void Trainer::record_step(int t, int e0, int e1, ThreadBuffers& tb) {
       config_.ppo, double(steps_) / double(config_.total_steps)));
   int nb = 0;
   for (int e = e0; e < e1; ++e) {
-    if (!std::isfinite(r(e))) {
+    const int l = e - e_lo_;  // env_'s column
+    if (!std::isfinite(r(l))) {
       throw std::runtime_error("Trainer: non-finite reward from env " + std::to_string(e) +
                                " at iteration " + std::to_string(iteration_));
     }
-    reward_(e, t) = (term[e] ? r(e) - penalty : r(e)) * scale;
-    terminated_(e, t) = term[e];
-    truncated_(e, t) = trunc[e];
+    reward_(e, t) = (term[l] ? r(l) - penalty : r(l)) * scale;
+    terminated_(e, t) = term[l];
+    truncated_(e, t) = trunc[l];
     final_value_(e, t) = 0.0f;
-    if (trunc[e]) {
-      tb.boot_obs.col(nb) = env_->final_critic_obs().col(e);
+    if (trunc[l]) {
+      tb.boot_obs.col(nb) = env_->final_critic_obs().col(l);
       tb.boot_task(nb) = task_(e, t);
       tb.boot_env[nb] = e;
       ++nb;
@@ -210,7 +226,7 @@ void Trainer::rollout() {
       if (t > 0) record_step(t - 1, tb.e0, tb.e1, tb);
       observe_and_act(t, tb.e0, tb.e1, tb);
     });
-    env_->step(action_.middleCols(static_cast<Eigen::Index>(t) * n_, n_));
+    env_->step(action_.middleCols(static_cast<Eigen::Index>(t) * n_ + e_lo_, e_hi_ - e_lo_));
     accum_->add_episodes(env_->finished());
   }
   pool_.run([&](int k) {
@@ -219,13 +235,54 @@ void Trainer::rollout() {
     // bootstrap value of the state after the last step (the current episodes' tasks)
     const int n = tb.e1 - tb.e0;
     const std::vector<harness::Task>& tasks = env_->tasks();
-    for (int e = tb.e0; e < tb.e1; ++e) tb.task_now(e - tb.e0) = static_cast<int>(tasks[e]);
-    agent_->value(env_->critic_obs().middleCols(tb.e0, n), tb.task_now.head(n),
+    for (int e = tb.e0; e < tb.e1; ++e) tb.task_now(e - tb.e0) = static_cast<int>(tasks[e - e_lo_]);
+    agent_->value(env_->critic_obs().middleCols(tb.e0 - e_lo_, n), tb.task_now.head(n),
                   last_value_.segment(tb.e0, n));
     for (int e = tb.e0; e < tb.e1; ++e) {
       last_value_(e) = static_cast<float>(denormalize(last_value_(e), tb.task_now(e - tb.e0)));
     }
   });
+}
+
+void Trainer::gather_rollout() {
+  if (ranks_ == 1) return;
+  // rank r's part of every rollout buffer, in one fixed order: per step its env columns
+  // of the sample matrices (contiguous) and its env rows of the N × T matrices
+  const auto visit = [&](int lo, int hi, const auto& io) {
+    const int nl = hi - lo;
+    const auto f = [&](float* p, Eigen::Index n) { io(p, sizeof(float) * static_cast<size_t>(n)); };
+    for (int t = 0; t < t_len_; ++t) {
+      const Eigen::Index c0 = static_cast<Eigen::Index>(t) * n_ + lo;
+      f(obs_actor_.col(c0).data(), Eigen::Index(obs::kActorDim) * nl);
+      f(obs_critic_.col(c0).data(), Eigen::Index(obs::kCriticDim) * nl);
+      f(action_.col(c0).data(), Eigen::Index(obs::kActionDim) * nl);
+      f(mean_.col(c0).data(), Eigen::Index(obs::kActionDim) * nl);
+      if (teacher_) f(teacher_action_.col(c0).data(), Eigen::Index(obs::kActionDim) * nl);
+      f(logp_.data() + c0, nl);
+      f(reward_.col(t).data() + lo, nl);
+      f(value_.col(t).data() + lo, nl);
+      f(final_value_.col(t).data() + lo, nl);
+      io(terminated_.col(t).data() + lo, static_cast<size_t>(nl));
+      io(truncated_.col(t).data() + lo, static_cast<size_t>(nl));
+      io(task_.col(t).data() + lo, sizeof(int) * static_cast<size_t>(nl));
+    }
+    f(last_value_.data() + lo, nl);
+  };
+  std::string mine;
+  visit(e_lo_, e_hi_, [&](const void* p, size_t bytes) { mine.append(static_cast<const char*>(p), bytes); });
+  const std::vector<std::string> all = comm::allgather(mine);
+  for (int r = 0; r < ranks_; ++r) {
+    if (r == rank_) continue;
+    const auto [lo, hi] = split_range(n_, ranks_, r);
+    size_t at = 0;
+    const std::string& part = all[static_cast<size_t>(r)];
+    visit(lo, hi, [&](void* p, size_t bytes) {
+      if (at + bytes > part.size()) throw std::runtime_error("Trainer: rank " + std::to_string(r) + " sent a short rollout");
+      std::memcpy(p, part.data() + at, bytes);
+      at += bytes;
+    });
+    if (at != part.size()) throw std::runtime_error("Trainer: rank " + std::to_string(r) + " sent a long rollout");
+  }
 }
 
 void Trainer::compute_targets() {
@@ -266,6 +323,17 @@ void Trainer::update() {
   const int b = static_cast<int>(adv_.size());
   const int mb = b / config_.ppo.minibatches;
   const int threads = pool_.size();
+  // this rank's share of every minibatch (all of it on one rank); its threads split that
+  const auto [q0, q1] = split_range(mb, ranks_, rank_);
+  // sums the gradient over the ranks (exact in double for two ranks, so one rank of two
+  // threads and two ranks of one thread give the same float sum)
+  std::function<void(Eigen::VectorXf&)> over_ranks;
+  if (ranks_ > 1)
+    over_ranks = [](Eigen::VectorXf& g) {
+      std::vector<double> d(g.data(), g.data() + g.size());
+      comm::allreduce_sum(d);
+      for (Eigen::Index i = 0; i < g.size(); ++i) g(i) = static_cast<float>(d[static_cast<size_t>(i)]);
+    };
   const float* adv = adv_.data();
   const float* ret = ret_.data();
   const int* task = task_.data();
@@ -285,9 +353,9 @@ void Trainer::update() {
       const Eigen::VectorXf log_std = agent_->log_std();
       pool_.run([&](int k) {
         ThreadBuffers& tb = *tb_[k];
-        const auto [p0, p1] = split_range(mb, threads, k);
+        const auto [p0, p1] = split_range(q1 - q0, threads, k);
         const int n = p1 - p0;
-        const int* idx = perm_.data() + static_cast<std::ptrdiff_t>(m) * mb + p0;
+        const int* idx = perm_.data() + static_cast<std::ptrdiff_t>(m) * mb + q0 + p0;
         for (int j = 0; j < n; ++j) {
           const int s = idx[j];
           tb.a_obs.col(j) = obs_actor_.col(s);
@@ -332,12 +400,18 @@ void Trainer::update() {
         sum.clip_frac += tb->terms.clip_frac;
         sum.total += tb->terms.total;
       }
+      if (ranks_ > 1) {
+        std::vector<double> v{sum.policy, sum.value, sum.entropy, sum.kl, sum.clip_frac, sum.total, guide_loss};
+        comm::allreduce_sum(v);
+        sum.policy = v[0], sum.value = v[1], sum.entropy = v[2], sum.kl = v[3], sum.clip_frac = v[4];
+        sum.total = v[5], guide_loss = v[6];
+      }
       if (!std::isfinite(sum.total)) {
         throw std::runtime_error("Trainer: non-finite PPO loss at iteration " + std::to_string(iteration_) +
                                  " epoch " + std::to_string(epoch) + " (policy " +
                                  std::to_string(sum.policy) + ", value " + std::to_string(sum.value) + ")");
       }
-      const double grad_norm = agent_->apply_gradients(ws, lr_, config_.ppo.max_grad_norm);
+      const double grad_norm = agent_->apply_gradients(ws, lr_, config_.ppo.max_grad_norm, over_ranks);
       accum_->add_minibatch(sum, grad_norm, guide_loss);
       lr_ = next_learning_rate(config_.lr, lr_, sum.kl, progress);
     }
@@ -358,6 +432,7 @@ bool Trainer::iterate() {
     lr_ = next_learning_rate(config_.lr, lr_, 0.0, double(steps_) / double(config_.total_steps));
   }
   rollout();
+  gather_rollout();
   const auto t1 = std::chrono::steady_clock::now();
   compute_targets();
   update();
@@ -384,6 +459,16 @@ void Trainer::finish_iteration(double rollout_s, double update_s) {
   a.action_std += std::exp(double(old_log_std_.array().mean()));
   if (iteration_ % config_.log_every != 0 && !done()) return;
 
+  if (ranks_ > 1) {  // episode statistics of every rank's envs
+    std::vector<double> v;
+    for (int k = 0; k < harness::kTaskCount; ++k)
+      v.insert(v.end(), {double(a.episodes[k]), a.ret[k], a.success[k], a.length[k], a.error[k]});
+    comm::allreduce_sum(v);
+    for (int k = 0; k < harness::kTaskCount; ++k) {
+      a.episodes[k] = static_cast<std::int64_t>(v[5 * k]);
+      a.ret[k] = v[5 * k + 1], a.success[k] = v[5 * k + 2], a.length[k] = v[5 * k + 3], a.error[k] = v[5 * k + 4];
+    }
+  }
   TrainLogRow row;
   row.iteration = iteration_;
   row.steps = steps_;

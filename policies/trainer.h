@@ -97,6 +97,12 @@ class Trainer {
   void update();
   void finish_iteration(double rollout_s, double update_s);
   double denormalize(double v, int task) const;  // critic output -> return units
+  void gather_rollout();                         // every rank's env block to every rank
+
+  // data-parallel ranks (comm::split_training): this rank simulates envs [e_lo_, e_hi_)
+  // and computes the gradient of its share of every minibatch; after each rollout every
+  // rank holds the whole batch, so targets, statistics and the shuffle are computed alike
+  int rank_ = 0, ranks_ = 1, e_lo_ = 0, e_hi_ = 0;
 
   TrainConfig config_;
   std::unique_ptr<Agent> agent_;

@@ -1,8 +1,10 @@
 // End-to-end tests of the MPI ranks (comm/, docs/scaling.md) through mpirun -np 2: an
 // evaluation split over two ranks gives results.json "results" identical to one process
-// (any --threads), ablate train spreads a campaign's runs over the ranks, and a job the
-// ranks cannot split (more ranks than episodes, a one-process subcommand) fails from rank
-// 0 with a non-zero exit and nothing written. Skipped when gear was built without MPI.
+// (any --threads); data-parallel training on two ranks of one thread gives the policy and
+// log of one process of two threads, also across a resume; ablate train spreads a
+// campaign's runs over the ranks; a job the ranks cannot split (more ranks than episodes,
+// a one-process subcommand) fails from rank 0 with a non-zero exit and nothing written.
+// Skipped when gear was built without MPI.
 #include <nlohmann/json.hpp>
 
 #include "gear_cli.h"
@@ -45,6 +47,45 @@ TEST_F(Mpi, EvalOnTwoRanksEqualsOneProcess) {
   }
 }
 
+// the deterministic columns of a train_log.csv (all but the timing ones)
+std::string log_without_timing(const fs::path& csv) {
+  std::istringstream in(slurp(csv));
+  std::string line, out;
+  std::vector<bool> keep;
+  for (bool head = true; std::getline(in, line); head = false) {
+    std::istringstream cells(line);
+    std::string cell;
+    for (size_t i = 0; std::getline(cells, cell, ','); ++i) {
+      if (head) keep.push_back(cell.find("_s") == std::string::npos && cell != "sps");
+      if (i < keep.size() && keep[i]) out += cell + ",";
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+TEST_F(Mpi, TrainOnTwoRanksEqualsOneProcessAndResumes) {
+  // one process of two threads vs two ranks of one thread: the same env blocks, the same
+  // minibatch parts, gradients summed exactly (docs/scaling.md)
+  json cfg = json::parse(slurp(kSrc + "/policies/configs/hover_smoke.json"));
+  cfg["checkpoint_every"] = 3;
+  std::ofstream(tmp / "cfg.json") << cfg.dump(2);
+  const std::string base = "train --variant emlp-multihead-film --config " + (tmp / "cfg.json").string();
+  const GearRun one = gear(base + " --threads 2 --steps 40000 --out " + (tmp / "one").string());
+  ASSERT_EQ(one.rc, 0) << one.err;
+  // two ranks, interrupted after 20k steps and resumed to 40k
+  const GearRun half = mpi(2, base + " --threads 1 --steps 20000 --out " + (tmp / "two").string());
+  ASSERT_EQ(half.rc, 0) << half.err;
+  const GearRun rest = mpi(2, "train --resume --steps 40000 --out " + (tmp / "two").string());
+  ASSERT_EQ(rest.rc, 0) << rest.err;
+  EXPECT_EQ(slurp(tmp / "one" / "policy"), slurp(tmp / "two" / "policy"));
+  EXPECT_EQ(log_without_timing(tmp / "one" / "train_log.csv"), log_without_timing(tmp / "two" / "train_log.csv"));
+  // rank 0 alone reports and writes: no second progress stream, no scratch copy left
+  EXPECT_EQ(rest.err.find("rank 1"), std::string::npos) << rest.err;
+  for (const auto& e : fs::directory_iterator(fs::temp_directory_path()))
+    EXPECT_EQ(e.path().filename().string().rfind("gear-train-rank", 0), std::string::npos) << e.path();
+}
+
 TEST_F(Mpi, AblateTrainSpreadsRunsOverRanks) {
   const fs::path c = tiny_campaign(tmp);
   const GearRun r = mpi(2, "ablate train --campaign '" + c.string() + "'");
@@ -61,11 +102,11 @@ TEST_F(Mpi, JobsTheRanksCannotSplitFailFromRankZero) {
   EXPECT_NE(few.rc, 0);
   EXPECT_NE(few.err.find("gear: error: mpirun -np 2: more ranks than the 1 episodes"), std::string::npos) << few.err;
   EXPECT_FALSE(fs::exists(tmp / "out"));
-  const GearRun one = mpi(2, "train --variant emlp-multihead-film --config policies/configs/hover_smoke.json --out " +
-                                 (tmp / "train").string());
+  const GearRun one = mpi(2, "fly --policy geometric --sequence scenarios/sequences/power_loop.json --out " +
+                                 (tmp / "fly").string());
   EXPECT_NE(one.rc, 0);
-  EXPECT_NE(one.err.find("gear train runs in one process"), std::string::npos) << one.err;
-  EXPECT_FALSE(fs::exists(tmp / "train"));
+  EXPECT_NE(one.err.find("gear fly runs in one process"), std::string::npos) << one.err;
+  EXPECT_FALSE(fs::exists(tmp / "fly"));
 }
 
 }  // namespace
