@@ -10,7 +10,7 @@
 
 namespace gear::comm {
 namespace {
-bool g_mpi = false;    // init() started MPI
+[[maybe_unused]] bool g_mpi = false;  // init() started MPI (always false without GEAR_MPI)
 bool g_split = false;  // set_split_training()
 }  // namespace
 

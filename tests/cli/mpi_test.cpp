@@ -22,8 +22,11 @@ class Mpi : public GearCli {
 #endif
     GearCli::SetUp();
   }
+  // the ranks' temporary files go to tmp/scratch, which the tests can inspect
   GearRun mpi(int k, const std::string& args) {
-    return gear_with("mpirun --allow-run-as-root --oversubscribe -np " + std::to_string(k) + " '" + kGear + "'",
+    fs::create_directories(tmp / "scratch");
+    return gear_with("TMPDIR='" + (tmp / "scratch").string() + "' mpirun --allow-run-as-root --oversubscribe -np " +
+                         std::to_string(k) + " '" + kGear + "'",
                      args);
   }
 };
@@ -82,7 +85,7 @@ TEST_F(Mpi, TrainOnTwoRanksEqualsOneProcessAndResumes) {
   EXPECT_EQ(log_without_timing(tmp / "one" / "train_log.csv"), log_without_timing(tmp / "two" / "train_log.csv"));
   // rank 0 alone reports and writes: no second progress stream, no scratch copy left
   EXPECT_EQ(rest.err.find("rank 1"), std::string::npos) << rest.err;
-  for (const auto& e : fs::directory_iterator(fs::temp_directory_path()))
+  for (const auto& e : fs::directory_iterator(tmp / "scratch"))
     EXPECT_EQ(e.path().filename().string().rfind("gear-train-rank", 0), std::string::npos) << e.path();
 }
 
