@@ -1,8 +1,9 @@
 // Episode runner (harness/runner.h): a batch of B slots over BatchSim; slot s runs
 // episodes s, s + B, s + 2B, ... one after another. Episode i's draws come from
-// Rng::stream(seed, i) only and the policy acts column by column, so results are the same
-// for any thread count or batch size. Per policy step: one physics step and one parallel
-// region (task update, restarts, observation, policy, action mapping).
+// Rng::stream(seed, i) only, and the policy sees its columns in whole panels (below), so
+// results are the same, bit for bit, for any thread count. Per policy step: one physics
+// step and one parallel region (task update, restarts, observation, policy, action
+// mapping).
 #include "harness/runner.h"
 
 #include <algorithm>
@@ -32,6 +33,27 @@ TrajectorySample sample_of(const EnvCore& core, const physics::QuadState& s, int
   t.omega_des_b = ref.omega_des_b;
   t.action = core.action();
   return t;
+}
+
+// A network's matrix products and vectorised activations give a column the same
+// arithmetic only when the column count is a multiple of the SIMD panel (Eigen's GEMM
+// computes a tail of fewer than 4–8 columns, and elementwise ops a tail of fewer than 8
+// values, with other instructions). A worker's column range starts and ends wherever the
+// thread split falls, so the policy gets whole panels: the range's multiple of kPanel at
+// once, and its tail padded to one panel with copies of its last column.
+constexpr int kPanel = 8;
+void act_in_panels(const Policy& policy, const Eigen::Ref<const Eigen::MatrixXf>& o,
+                   Eigen::Ref<Eigen::MatrixXf> a) {
+  const Eigen::Index n = o.cols(), full = n / kPanel * kPanel;
+  if (full > 0) policy.act(o.leftCols(full), a.leftCols(full));
+  if (full == n) return;
+  const Eigen::Index r = n - full;
+  Eigen::Matrix<float, obs::kActorDim, kPanel> po;
+  Eigen::Matrix<float, obs::kActionDim, kPanel> pa;
+  po.leftCols(r) = o.rightCols(r);
+  for (Eigen::Index j = r; j < kPanel; ++j) po.col(j) = o.col(n - 1);
+  policy.act(po, pa);
+  a.rightCols(r) = pa.leftCols(r);
 }
 
 }  // namespace
@@ -82,7 +104,7 @@ RunResult run_scenario(const Scenario& sc, const Policy& policy, const RunOption
     for (int s = b; s < e; ++s)
       if (episode_of[s] >= 0)
         cores[s].observe(sim.state(s), nominal, noise, obs_m.col(s).data(), nullptr);
-    policy.act(obs_m.middleCols(b, e - b), act_m.middleCols(b, e - b));
+    act_in_panels(policy, obs_m.middleCols(b, e - b), act_m.middleCols(b, e - b));
     for (int s = b; s < e; ++s) {
       if (episode_of[s] < 0) {
         phys.col(s).setZero();  // idle slot: falls out of the simulation

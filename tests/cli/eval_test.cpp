@@ -1,6 +1,7 @@
 // End-to-end tests of cli/cmd_eval.cpp: runs build/gear as a person would. Bad input
 // (malformed scenario, missing or corrupt policy, foreign --out) gives one error line,
-// exit 1 and leaves --out untouched; results.json numbers do not depend on --threads;
+// exit 1 and leaves --out untouched; results.json numbers do not depend on --threads
+// (also for networks at odd episode counts);
 // several --policy values give one report with a row set per policy; gear check passes
 // on the committed baseline and fails on a baseline the run cannot meet.
 #include "gear_cli.h"
@@ -125,6 +126,23 @@ TEST_F(Eval, RefusesBadOutputsAndTablesBeforeRunning) {
   EXPECT_FALSE(fs::exists(tmp / "o"));
   // none of them ran the 4096 episodes
   for (const GearRun* r : {&dot, &under, &table}) EXPECT_EQ(r->out.find("env steps"), std::string::npos) << r->out;
+}
+
+// networks, an episode count that splits unevenly, thread counts that cut the batch at odd
+// columns: every metric is the same to the last digit (harness/runner.cpp, whole panels)
+TEST_F(Eval, NetworkMetricsDoNotDependOnThreadsAtOddEpisodeCounts) {
+  const std::string common =
+      "eval --policy policies/emlp-multihead-film/policy --policy policies/mlp-multihead-film/policy "
+      "--scenario scenarios/smoke/hover.json scenarios/smoke/flip.json --episodes 97 --no-plots ";
+  json first;
+  for (const char* t : {"1", "2", "3", "7"}) {
+    const fs::path out = tmp / (std::string("t") + t);
+    const GearRun r = gear(common + "--threads " + t + " --out '" + out.string() + "'");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const json j = json::parse(slurp(out / "results.json"));
+    if (first.is_null()) first = j["results"];
+    EXPECT_EQ(j["results"], first) << "--threads " << t;
+  }
 }
 
 TEST_F(Eval, SameNumbersForOneAndTwoThreads) {

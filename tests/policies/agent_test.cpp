@@ -203,6 +203,11 @@ TEST(Agent, ApplyGradientsClipsAndSteps) {
   EXPECT_TRUE(std::abs(step.maxCoeff() - 1e-3) < 1e-5) << step.maxCoeff();
   // log-std moves against its gradient
   EXPECT_LT(a->log_std()(0), static_cast<float>(small().init_log_std));
+  // what Adam saw is the clipped gradient: first moment (1 − β₁) · g · max_norm / ‖g‖
+  ASSERT_GT(expect, 0.5);  // the clip is active
+  const Eigen::VectorXf clipped = AgentImpl::workspace_grad(*ws) * static_cast<float>(0.5 / expect);
+  const Eigen::VectorXf m1 = impl->adam().m() / static_cast<float>(1 - impl->adam().config().beta1);
+  EXPECT_LT((m1 - clipped).cwiseAbs().maxCoeff(), 1e-6f * clipped.cwiseAbs().maxCoeff() + 1e-9f);
 }
 
 TEST(Agent, NormalizerIsUsedAndFrozenInForwardTrain) {

@@ -193,6 +193,24 @@ TEST(PpoLoss, BranchesOfTheClippedObjective) {
   EXPECT_NEAR(dv(5), f.cfg.value_coef * (-0.6 + 2.0) / 8, 1e-12);
 }
 
+// the clipped surrogate's value by hand: −mean(min(ρA, clip(ρ, 1 ± ε)A)) at ratios just
+// outside [0.8, 1.2] with advantages of both signs (a wrong bound such as 1 + 2ε changes it)
+TEST(PpoLoss, ClippedSurrogateByHand) {
+  LossFixture f;
+  const double ratio[LossFixture::kB] = {0.75, 0.75, 1.25, 1.25, 1.0, 1.0, 0.75, 1.25};
+  const double a[LossFixture::kB] = {1, -1, 1, -1, 1, -1, 2, -2};
+  Eigen::VectorXd logp(LossFixture::kB);
+  gaussian_log_prob<double>(f.action, f.mean, f.log_std, logp);
+  for (int j = 0; j < LossFixture::kB; ++j) {
+    f.old_logp(j) = logp(j) - std::log(ratio[j]);
+    f.adv(j) = a[j];
+  }
+  // min terms: 0.75, −0.8, 1.2, −1.25, 1, −1, 1.5, −2.5; sum −1.1
+  const PpoLossTerms t = f.loss(f.mean, f.log_std, f.value);
+  EXPECT_NEAR(t.policy, 1.1 / 8, 1e-12);
+  EXPECT_NEAR(t.clip_frac, 6.0 / 8, 1e-12);
+}
+
 TEST(PpoLoss, EntropyAndKlAtIdentity) {
   LossFixture f;
   f.cfg.bounds_coef = 0.0;
