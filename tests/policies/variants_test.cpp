@@ -11,6 +11,7 @@
 
 #include "grad_check.h"
 #include "harness/observation.h"
+#include "harness/task.h"
 
 namespace gear::policies {
 namespace {
@@ -233,6 +234,39 @@ TEST(VariantSymmetry, EveryEmlpOutputSeesPRelXY) {
       net->forward(th.data(), x2, task, *c, y2);
       EXPECT_GT((y - y2).cwiseAbs().mean(), 1e-3);
     }
+  }
+}
+
+// The pairing the networks assume (observation_pairs) against physics: yaw the drone's
+// body by −θ about its own z axis, with the world position, velocity, angular velocity
+// and the hover reference unchanged, build the observation through the task code
+// (TaskTracker reference, relative_state, write_actor_obs), and the result must be the
+// paired rows rotated by θ and every other row unchanged. Not taken from production code:
+// a wrong pair (say p_rel y with z) fails here.
+TEST(VariantSymmetry, ObservationPairsAreTheBodyYawOfAPhysicalState) {
+  Rng rng(17);
+  for (int trial = 0; trial < 20; ++trial) {
+    physics::QuadState s;
+    s.p_w = Eigen::Vector3d(rng.normal(), rng.normal(), 3 + rng.normal());
+    s.v_w = Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal());
+    s.q_wb = Eigen::Quaterniond(Eigen::Vector4d(rng.normal(), rng.normal(), rng.normal(), rng.normal())).normalized();
+    s.omega_b = Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal());
+    harness::TaskGeometry geo{Eigen::Vector3d(0.5, -1, 3), 0.3};
+    harness::TaskTracker t;
+    t.begin(harness::Command{harness::Task::hover, 0}, geo, harness::TaskParams{}, s);
+    const double theta = rng.uniform(-3.1, 3.1);
+    const Eigen::Matrix3d Rz = Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    physics::QuadState r = s;
+    r.q_wb = s.q_wb * Eigen::Quaterniond(Eigen::AngleAxisd(-theta, Eigen::Vector3d::UnitZ()));
+    r.omega_b = Rz * s.omega_b;  // the same physical rotation, in the yawed body frame
+    const Eigen::Vector4d prev(0.1, -0.2, 0.3, 0.4);
+    Eigen::VectorXf o(obs::kActorDim), o_r(obs::kActorDim);
+    harness::write_actor_obs(harness::relative_state(s, t.reference(s)), prev, harness::Task::hover, 0, o.data());
+    harness::write_actor_obs(harness::relative_state(r, t.reference(r)), prev, harness::Task::hover, 0, o_r.data());
+    const auto pairs = observation_pairs(variant_spec("emlp-multihead-film"));
+    Mat<float> want = o;
+    rotate_pairs<float>(want, pairs, Vec<float>::Constant(1, static_cast<float>(theta)));
+    for (int i = 0; i < obs::kActorDim; ++i) EXPECT_NEAR(o_r(i), want(i, 0), 2e-5) << "row " << i << " trial " << trial;
   }
 }
 
