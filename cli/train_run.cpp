@@ -111,7 +111,7 @@ class Progress {
 json read_json(const fs::path& p) {
   try {
     return json::parse(read_text(p));
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw std::runtime_error(p.string() + ": not valid JSON: " + e.what());
   }
 }

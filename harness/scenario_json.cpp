@@ -139,7 +139,7 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
   if (const auto deep = json_depth_error(text)) throw ScenarioError(path + ": not accepted: " + *deep);
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw ScenarioError(path + ": not valid JSON: " + e.what());
   }
   rd.keys(j, "",

@@ -247,7 +247,7 @@ Sequence parse_sequence(const std::string& text, const std::string& path) {
   if (const auto deep = json_depth_error(text)) throw SequenceError(path + ": not accepted: " + *deep);
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw SequenceError(path + ": not valid JSON: " + e.what());
   }
   rd.keys(j, "", {"name", "start", "hold_last_s", "steps"},

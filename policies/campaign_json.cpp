@@ -65,7 +65,7 @@ Campaign load_campaign(const std::string& path) {
   if (const auto deep = harness::json_depth_error(ss.str())) throw CampaignError(path + ": not accepted: " + *deep);
   try {
     j = json::parse(ss.str());
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw CampaignError(path + ": not valid JSON: " + e.what());
   }
   if (!j.is_object()) fail(path, "<root>", "must be an object");

@@ -74,9 +74,11 @@ void validate(const TrainConfig& c) {
     w += x;
   }
   if (!(w > 0)) bad("tasks.weights", "all zero: no task to train");
-  if (c.agent.hidden < 1 || c.agent.layers < 1 || c.agent.film_hidden < 1) {
-    bad("agent", "hidden, layers and film_hidden must be >= 1");
-  }
+  // the networks' own minimum (policies/variants.cpp: EMLP splits hidden into channels)
+  if (c.agent.hidden < 4) bad("agent.hidden", "must be >= 4, got " + std::to_string(c.agent.hidden));
+  if (c.agent.layers < 1) bad("agent.layers", "must be >= 1, got " + std::to_string(c.agent.layers));
+  if (c.agent.film_hidden < 1)
+    bad("agent.film_hidden", "must be >= 1, got " + std::to_string(c.agent.film_hidden));
 }
 
 double termination_penalty(const PpoConfig& p, double progress) {

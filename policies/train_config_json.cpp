@@ -269,7 +269,7 @@ TrainConfig train_config_from_json_text(const std::string& text, const std::stri
   if (const auto deep = harness::json_depth_error(text)) throw TrainConfigError(source + ": not accepted: " + *deep);
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw TrainConfigError(source + ": not valid JSON: " + e.what());
   }
   TrainConfig c;

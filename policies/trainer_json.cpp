@@ -149,7 +149,7 @@ std::unique_ptr<Trainer> Trainer::resume(const TrainConfig& config, const std::s
   json j;
   try {
     j = json::parse(in);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw std::runtime_error(file + ": not valid JSON: " + e.what());
   }
   try {

@@ -29,7 +29,7 @@ PaperTable load_paper_table(const std::string& path) {
   json j;
   try {
     j = json::parse(text.str());
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw std::runtime_error(path + ": not valid JSON: " + e.what());
   }
   auto fail = [&](const std::string& key, const std::string& why) {

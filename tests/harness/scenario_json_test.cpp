@@ -74,6 +74,13 @@ TEST(ScenarioJson, MissingFileAndInvalidJson) {
   } catch (const ScenarioError& e) {
     expect_all(e.what(), {"broken.json", "not valid JSON"});
   }
+  // a number beyond double: the parser's overflow, still naming the file
+  try {
+    parse_scenario("{\"episodes\": 1e400}", "huge.json");
+    FAIL();
+  } catch (const ScenarioError& e) {
+    expect_all(e.what(), {"huge.json", "1e400"});
+  }
 }
 
 TEST(ScenarioJson, UnknownKeys) {

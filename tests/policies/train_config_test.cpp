@@ -91,6 +91,11 @@ TEST(TrainConfig, StrictLoaderNamesFileAndKey) {
             std::string::npos)
       << error_of(R"({"ppo": {"epochz": 3}})");
   EXPECT_NE(error_of(R"({"bogus": 1})").find("cfg.json: bogus: unknown key"), std::string::npos);
+  EXPECT_NE(error_of(R"({"agent": {"hidden": 1}})").find("cfg.json: agent.hidden: must be >= 4, got 1"),
+            std::string::npos)
+      << error_of(R"({"agent": {"hidden": 1}})");
+  EXPECT_NE(error_of(R"({"ppo": {"lambda": 1e400}})").find("cfg.json:"), std::string::npos)
+      << error_of(R"({"ppo": {"lambda": 1e400}})");
   EXPECT_NE(error_of(R"({"ppo": {"epochs": 2.5}})").find("ppo.epochs: must be an integer"),
             std::string::npos);
   EXPECT_NE(error_of(R"({"ppo": {"lambda": 1.5}})").find("ppo.lambda: value 1.5 outside [0, 1]"),
