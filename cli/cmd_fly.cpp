@@ -27,6 +27,7 @@
 #include "metrics/wilson.h"
 #include "policies/agent.h"
 #include "reports/fly_plots.h"
+#include "reports/staged_dir.h"
 
 namespace gear::cli {
 namespace {
@@ -116,8 +117,7 @@ void run_fly(const FlyArgs& a) {
     variant = agent->variant();
     policy = agent->as_policy();
   }
-  if (fs::exists(a.out) && !fs::is_directory(a.out))
-    throw std::runtime_error("--out " + a.out + ": exists and is not a directory");
+  reports::check_replaceable(a.out, "outcome.json", "an earlier gear fly output");
 
   if (opt.manual_stdin)
     std::fprintf(stderr, "gear fly: flying %s in real time; press Enter for each manual step\n",
@@ -204,20 +204,20 @@ void run_fly(const FlyArgs& a) {
                     {"wall_s", res.wall_s},
                     {"git_rev", git_rev()}};
 
-  // outputs
-  fs::create_directories(a.out);
-  const fs::path dir(a.out);
-  {
-    std::ofstream f(dir / "trajectory.csv");
-    harness::write_flight_csv(f, res.episodes.front().log);
-    if (!f) throw std::runtime_error("cannot write " + (dir / "trajectory.csv").string());
-  }
-  {
-    std::ofstream f(dir / "outcome.json");
-    f << out.dump(2) << "\n";
-    if (!f) throw std::runtime_error("cannot write " + (dir / "outcome.json").string());
-  }
-  if (a.plots) reports::write_fly_plots(seq, res.episodes, a.out);
+  // outputs, all or nothing (reports/staged_dir.h)
+  reports::write_staged(a.out, [&](const fs::path& dir) {
+    {
+      std::ofstream f(dir / "trajectory.csv");
+      harness::write_flight_csv(f, res.episodes.front().log);
+      if (!f) throw std::runtime_error("cannot write " + (dir / "trajectory.csv").string());
+    }
+    {
+      std::ofstream f(dir / "outcome.json");
+      f << out.dump(2) << "\n";
+      if (!f) throw std::runtime_error("cannot write " + (dir / "outcome.json").string());
+    }
+    if (a.plots) reports::write_fly_plots(seq, res.episodes, dir.string());
+  });
 
   // summary
   std::printf("%s with %s: %d/%d repetitions succeeded (%.1f %%, 95 %% CI [%.1f, %.1f] %%)%s\n",

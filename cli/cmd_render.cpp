@@ -1,6 +1,9 @@
 // gear render: a flight log (gear fly's trajectory.csv) played back offscreen through
-// EGL into PNG frames, an MP4 and a preview strip (reports/render.h).
+// EGL into PNG frames, an MP4 and a preview strip (reports/render.h), with render.json
+// (what was rendered, how); --out is replaced all or nothing (reports/staged_dir.h).
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -11,9 +14,12 @@
 #include "cli/commands.h"
 #include "harness/sequence_log.h"
 #include "reports/render.h"
+#include "reports/staged_dir.h"
 
 namespace gear::cli {
 namespace {
+
+namespace fs = std::filesystem;
 
 struct RenderArgs {
   std::string trajectory, out, size = "1280x720";
@@ -36,25 +42,37 @@ void run_render(const RenderArgs& a) {
   o.write_frames = !a.no_frames;
   o.write_video = !a.no_video;
 
+  reports::check_replaceable(a.out, "render.json", "an earlier gear render output");
   const auto samples = harness::read_flight_csv(a.trajectory);
-  const reports::RenderSummary s = reports::render_flight(samples, o, a.out);
+  // rendered into a stage, which then replaces --out (reports/staged_dir.h); the summary's
+  // paths are made to name the final directory
+  reports::RenderSummary s;
+  nlohmann::json j;
+  const fs::path final_dir = reports::normalised_dir(a.out);
+  reports::write_staged(a.out, [&](const fs::path& stage) {
+    s = reports::render_flight(samples, o, stage.string());
+    for (std::string* p : {&s.video_path, &s.frames_dir, &s.strip_path})
+      if (!p->empty()) *p = (final_dir / fs::path(*p).lexically_relative(stage)).string();
+    j = {{"trajectory", a.trajectory},
+         {"frames", s.frames},
+         {"flight_s", s.flight_s},
+         {"fps", o.fps},
+         {"width", o.width},
+         {"height", o.height},
+         {"video", s.video_path},
+         {"video_frames_read", s.video_frames_read},
+         {"strip", s.strip_path},
+         {"renderer", s.renderer},
+         {"wall_s", s.wall_s},
+         {"git_rev", git_rev()}};
+    std::ofstream(stage / "render.json") << j.dump(2) << "\n";
+  });
   std::printf("rendered %d frames (%.2f s of flight at %.0f fps, %dx%d) in %.1f s with %s\n",
               s.frames, s.flight_s, o.fps, o.width, o.height, s.wall_s, s.renderer.c_str());
   if (!s.video_path.empty())
     std::printf("video: %s (%d frames decoded back)\n", s.video_path.c_str(), s.video_frames_read);
   if (!s.frames_dir.empty()) std::printf("frames: %s\n", s.frames_dir.c_str());
   if (!s.strip_path.empty()) std::printf("strip: %s\n", s.strip_path.c_str());
-  nlohmann::json j = {{"frames", s.frames},
-                      {"flight_s", s.flight_s},
-                      {"fps", o.fps},
-                      {"width", o.width},
-                      {"height", o.height},
-                      {"video", s.video_path},
-                      {"video_frames_read", s.video_frames_read},
-                      {"strip", s.strip_path},
-                      {"renderer", s.renderer},
-                      {"wall_s", s.wall_s},
-                      {"git_rev", git_rev()}};
   std::cout << j.dump() << std::endl;
 }
 

@@ -1,0 +1,91 @@
+// Staging beside DIR, then swap by rename (see staged_dir.h).
+#include "reports/staged_dir.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <stdexcept>
+#include <system_error>
+
+namespace gear::reports {
+namespace {
+
+namespace fs = std::filesystem;
+
+// removes a staging directory unless released
+struct StagingDir {
+  fs::path path;
+  bool keep = false;
+  ~StagingDir() {
+    std::error_code ec;
+    if (!keep && !path.empty()) fs::remove_all(path, ec);
+  }
+};
+
+// a name beside `dir` that no one else uses
+fs::path sibling(const fs::path& dir, const std::string& tag) {
+  const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
+  std::string name(1, '.');  // hidden; appended piecewise (GCC 12 -Wrestrict false positive)
+  name.append(dir.filename().string()).append(1, '.').append(tag).append(1, '-');
+  name.append(std::to_string(::getpid())).append(1, '-').append(std::to_string(stamp));
+  return dir.parent_path() / name;
+}
+
+}  // namespace
+
+fs::path normalised_dir(const std::string& dir) {
+  fs::path p = fs::absolute(dir).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();  // "out/" -> "out"
+  return p;
+}
+
+void check_replaceable(const std::string& dir, const std::string& marker, const std::string& what) {
+  if (dir.empty()) throw std::runtime_error("--out: no output directory given");
+  const fs::path p = normalised_dir(dir);
+  std::error_code ec;
+  // replacing the working directory (or a folder above it) would pull the caller's files away
+  const fs::path cwd = fs::weakly_canonical(fs::current_path(ec), ec), target = fs::weakly_canonical(p, ec);
+  if (!target.empty() && !cwd.empty()) {
+    const auto [t_end, c_it] = std::mismatch(target.begin(), target.end(), cwd.begin(), cwd.end());
+    if (t_end == target.end())
+      throw std::runtime_error(dir + ": --out is the working directory or a folder above it (give a folder of its own)");
+  }
+  // a parent that is a file, or a path that cannot be created, fails now, not after the run
+  for (fs::path up = p.parent_path(); !up.empty(); up = up.parent_path()) {
+    if (fs::exists(up, ec)) {
+      if (!fs::is_directory(up, ec)) throw std::runtime_error(dir + ": --out: " + up.string() + " is not a directory");
+      break;
+    }
+    if (up == up.parent_path()) break;
+  }
+  if (!fs::exists(p, ec)) return;
+  if (!fs::is_directory(p, ec)) throw std::runtime_error(dir + ": --out exists and is not a directory");
+  if (fs::is_empty(p, ec)) return;
+  if (!fs::exists(p / marker, ec))
+    throw std::runtime_error(dir + ": --out is a non-empty directory without " + marker + " (not " + what +
+                             "; refusing to replace it)");
+}
+
+void write_staged(const std::string& dir, const std::function<void(const fs::path& stage)>& fill) {
+  const fs::path out = normalised_dir(dir);
+  fs::create_directories(out.parent_path());
+  StagingDir stage{sibling(out, "staging")};
+  fs::create_directory(stage.path);
+  fill(stage.path);
+  std::error_code ec;
+  fs::path old;
+  if (fs::exists(out, ec)) {
+    old = sibling(out, "old");
+    fs::rename(out, old);
+  }
+  fs::rename(stage.path, out, ec);
+  if (ec) {
+    if (!old.empty()) fs::rename(old, out);
+    throw std::runtime_error(dir + ": cannot move the results into place: " + ec.message());
+  }
+  stage.keep = true;
+  if (!old.empty()) fs::remove_all(old, ec);
+}
+
+}  // namespace gear::reports

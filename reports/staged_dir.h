@@ -1,0 +1,27 @@
+// All-or-nothing output directories: everything is written into a staging directory
+// beside DIR, which then replaces DIR by rename (the previous DIR is moved aside first and
+// restored if the second rename fails). A failure while writing leaves DIR as it was:
+// absent, or the previous good results. Used by every command that writes a directory
+// of results (eval reports, gear fly, gear render).
+#pragma once
+#include <filesystem>
+#include <functional>
+#include <string>
+
+namespace gear::reports {
+
+// dir as an absolute, normal path without a trailing separator ("out/" -> /abs/out)
+std::filesystem::path normalised_dir(const std::string& dir);
+
+// Refuses (std::runtime_error naming dir) an output directory that write_staged must not
+// replace: a file, a path under a file, the working directory or a folder above it, or a
+// non-empty directory without `marker` (a file every earlier output of this kind holds;
+// `what` names that kind in the message). Call before the work, so a bad --out fails in
+// seconds.
+void check_replaceable(const std::string& dir, const std::string& marker, const std::string& what);
+
+// fill(stage) writes the directory's files into stage; then stage becomes dir.
+// Exceptions from fill propagate, after the stage is removed.
+void write_staged(const std::string& dir, const std::function<void(const std::filesystem::path& stage)>& fill);
+
+}  // namespace gear::reports
