@@ -1,11 +1,12 @@
 // Running a training recipe into a run directory (cli/train_run.h): one stage as a plain
 // run, or the stages of a recipe one after the other, each resumable.
 #include "cli/train_run.h"
-#include "comm/comm.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -20,6 +21,7 @@
 
 #include "cli/commands.h"
 #include "cli/text_file.h"
+#include "comm/comm.h"
 #include "harness/sha256.h"
 #include "policies/agent.h"
 #include "policies/train_config.h"
@@ -196,7 +198,21 @@ std::unique_ptr<Trainer> resume_run(const fs::path& dir, long long steps, int th
                              "): --resume only continues or extends a run");
   }
   if (steps > 0) cfg.total_steps = steps;
-  if (!fs::exists(ckpt / "trainer.json")) throw std::runtime_error(ckpt.string() + ": no checkpoint to resume from");
+  Trainer::recover_checkpoint(ckpt.string());
+  if (!fs::exists(ckpt / "trainer.json")) {
+    // stopped before its first checkpoint: nothing to continue, so the run starts again
+    // from its recorded config (the same seed and budget give the same run)
+    if (record.contains("init"))
+      throw std::runtime_error(ckpt.string() + ": no checkpoint, and the run started from " +
+                               record["init"].value("policy", std::string("a policy")) +
+                               ": start it again without --resume");
+    std::cerr << "train: " << dir.string() << " has no checkpoint yet: starting the run again from "
+              << config_path.string() << "\n";
+    json extra = {{"restarted", true}};
+    for (const char* k : {"snapshots", "snapshot_total_steps"})
+      if (record.contains(k)) extra[k] = record[k];
+    return start_run(variant, cfg, "", record.value("config_file", std::string()), dir, extra);
+  }
   auto trainer = Trainer::resume(cfg, ckpt.string());
   // the log is rewritten from the checkpoint: rows after it are redone identically
   std::string csv = policies::train_log_header() + "\n";
@@ -209,6 +225,32 @@ std::unique_ptr<Trainer> resume_run(const fs::path& dir, long long steps, int th
   return trainer;
 }
 
+// SIGINT / SIGTERM during training: the handler only records the signal (the one global a
+// handler may touch); the loop ends after the iteration in progress, saves the policy as
+// it is and stops with a message naming the checkpoint --resume continues from
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  int signal() const { return g_stop_signal; }
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
 // iterate to the end, checkpointing at segment starts; then the policy and its curves
 void train_to_end(Trainer& trainer, const fs::path& dir, const std::string& variant, const std::string& label,
                   const Offset& off, const RowHook& hook) {
@@ -218,7 +260,21 @@ void train_to_end(Trainer& trainer, const fs::path& dir, const std::string& vari
   Progress progress(trainer, label);
   const auto session_start = std::chrono::steady_clock::now();
   const std::int64_t session_steps0 = trainer.steps();
+  const StopSignals stop;
   while (!trainer.done()) {
+    if (stop.signal()) {
+      progress.finish();
+      const fs::path saved = dir / "interrupted.policy";
+      trainer.agent().save(saved.string());
+      const std::int64_t every = trainer.config().checkpoint_every;
+      const std::int64_t at = trainer.iteration() / every * every;
+      throw std::runtime_error(std::string(stop.signal() == SIGINT ? "SIGINT" : "SIGTERM") +
+                               ": training stopped at iteration " + std::to_string(trainer.iteration()) +
+                               "; its policy is in " + saved.string() + "; gear train --resume --out " +
+                               dir.string() + " continues from " +
+                               (at > 0 ? "the checkpoint at iteration " + std::to_string(at)
+                                       : "the start (no checkpoint yet)"));
+    }
     if (trainer.iteration() > 0 && trainer.at_segment_start()) trainer.save_checkpoint(ckpt.string());
     if (trainer.iterate()) {
       const TrainLogRow& r = trainer.last_row();

@@ -65,6 +65,9 @@ class Trainer {
   // continue from a checkpoint directory written by save_checkpoint (config must be
   // the run's resolved config); throws std::runtime_error naming the file at fault
   static std::unique_ptr<Trainer> resume(const TrainConfig& config, const std::string& dir);
+  // puts back the previous checkpoint when a crash came between save_checkpoint's two
+  // renames (only dir.old is left); does nothing otherwise
+  static void recover_checkpoint(const std::string& dir);
   ~Trainer();
 
   // one rollout + update; returns true when it completed a log row (last_row())

@@ -142,6 +142,13 @@ void Trainer::save_checkpoint(const std::string& dir) const {
   fs::remove_all(old);
 }
 
+void Trainer::recover_checkpoint(const std::string& dir) {
+  // save_checkpoint moves dir to dir.old before moving the new one in: a crash between
+  // the two renames leaves only dir.old, which is the last complete checkpoint
+  const fs::path final_dir(dir), old = fs::path(dir + ".old");
+  if (!fs::exists(final_dir) && fs::exists(old / "trainer.json")) fs::rename(old, final_dir);
+}
+
 std::unique_ptr<Trainer> Trainer::resume(const TrainConfig& config, const std::string& dir) {
   const std::string file = (fs::path(dir) / "trainer.json").string();
   std::ifstream in(file, std::ios::binary);

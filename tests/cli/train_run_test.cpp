@@ -2,7 +2,10 @@
 // runs each stage from the previous one's policy and writes the whole run's log, policy and
 // snapshots; --resume continues across a stage boundary and inside a stage with the rows of
 // the uninterrupted run; a malformed recipe or an --init/--steps that makes no sense with
-// one is refused naming the file and key, with nothing written.
+// one is refused naming the file and key, with nothing written. Interruptions of a plain
+// run: SIGINT saves the policy and exits 1 naming the checkpoint; a run stopped before its
+// first checkpoint resumes by starting again; a crash between the two renames of the
+// checkpoint swap resumes from checkpoint.old.
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -174,6 +177,38 @@ TEST_F(TrainStages, ResumeWithFewerStepsIsRefusedAndKeepsThePolicy) {
   EXPECT_EQ(slurp(a / "policy"), policy);
   EXPECT_EQ(slurp(a / "train_log.csv"), log);
   EXPECT_EQ(json::parse(slurp(a / "config.json"))["train_config"]["total_steps"], 8192);
+}
+
+TEST_F(TrainStages, InterruptedRunsResume) {
+  json c = json::parse(slurp(kSrc + "/policies/configs/hover_smoke.json"));
+  c["checkpoint_every"] = 2;
+  std::ofstream(tmp / "plain.json") << c.dump(2);
+  // SIGINT after a second of a long run: the policy as it is, exit 1, what --resume does
+  const fs::path a = tmp / "a";
+  const GearRun sig = gear_with("timeout --preserve-status -s INT 2 '" + kGear + "'",
+                                "train --variant mlp-backbone --config '" + (tmp / "plain.json").string() +
+                                    "' --threads 1 --steps 40000000 --out '" + a.string() + "'");
+  EXPECT_EQ(sig.rc, 1) << sig.err;
+  EXPECT_NE(sig.err.find("SIGINT: training stopped at iteration"), std::string::npos) << sig.err;
+  EXPECT_NE(sig.err.find("gear train --resume --out " + a.string() + " continues from"), std::string::npos);
+  EXPECT_TRUE(fs::exists(a / "interrupted.policy"));
+  // a run that has config.json but no checkpoint yet starts again on --resume
+  const fs::path b = tmp / "b";
+  ASSERT_EQ(train(tmp / "plain.json", b, "--steps 16384").rc, 0);  // 4 iterations, checkpoint at 2
+  const std::string reference = slurp(b / "policy");
+  fs::remove_all(b / "checkpoint");
+  fs::remove(b / "policy");
+  const GearRun again = gear("train --resume --out '" + b.string() + "'");
+  ASSERT_EQ(again.rc, 0) << again.err;
+  EXPECT_NE(again.err.find("has no checkpoint yet: starting the run again"), std::string::npos) << again.err;
+  EXPECT_EQ(slurp(b / "policy"), reference);  // same seed, same config: the same run
+  // a crash between the checkpoint swap's renames leaves only checkpoint.old: resumed from it
+  ASSERT_TRUE(fs::exists(b / "checkpoint" / "trainer.json"));
+  fs::rename(b / "checkpoint", b / "checkpoint.old");
+  const GearRun more = gear("train --resume --steps 24576 --out '" + b.string() + "'");
+  ASSERT_EQ(more.rc, 0) << more.err;
+  EXPECT_NE(more.err.find("resumed"), std::string::npos) << more.err;
+  EXPECT_EQ(more.err.find("no checkpoint"), std::string::npos) << more.err;
 }
 
 }  // namespace
