@@ -77,7 +77,9 @@ class Reader {
   long long integer(const json& j, const std::string& where, const std::string& key,
                     long long lo, long long hi) const {
     const json& v = j.at(key);
-    const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    // appended piecewise: "[" + std::string trips GCC 12's false -Wrestrict here
+    std::string range(1, '[');
+    range.append(std::to_string(lo)).append(", ").append(std::to_string(hi)).append(1, ']');
     if (!v.is_number_integer()) fail(join(where, key), &v, "expected an integer in " + range);
     const long long x = v.is_number_unsigned() && v.get<unsigned long long>() >
                                                       static_cast<unsigned long long>(hi)

@@ -1,8 +1,8 @@
-// SHA-256 (FIPS 180-4) of byte strings and files, as lowercase hex: scenario and policy
-// file hashes recorded in every result file.
+// SHA-256 of byte strings and files, as lowercase hex: scenario and policy file hashes
+// recorded in every result file. OpenSSL's EVP digest does the hashing (libssl-dev).
 #pragma once
 #include <cstddef>
-#include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -11,16 +11,16 @@ namespace gear::harness {
 class Sha256 {
  public:
   Sha256();
+  ~Sha256();
+  Sha256(const Sha256&) = delete;
+  Sha256& operator=(const Sha256&) = delete;
   void update(const void* data, std::size_t size);
   // finishes the hash; the object must not be updated afterwards
   std::string hex_digest();
 
  private:
-  void block(const std::uint8_t* p);
-  std::uint32_t h_[8];
-  std::uint8_t buf_[64];
-  std::size_t buf_len_ = 0;
-  std::uint64_t total_ = 0;
+  struct Ctx;
+  std::unique_ptr<Ctx> ctx_;
 };
 
 std::string sha256_hex(std::string_view bytes);

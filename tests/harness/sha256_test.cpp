@@ -1,4 +1,4 @@
-// Tests of harness/sha256.cpp against the FIPS 180-4 example vectors.
+// Tests of harness/sha256.cpp (OpenSSL underneath) against the FIPS 180-4 example vectors.
 #include "harness/sha256.h"
 
 #include <gtest/gtest.h>
