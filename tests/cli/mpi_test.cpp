@@ -105,6 +105,14 @@ TEST_F(Mpi, JobsTheRanksCannotSplitFailFromRankZero) {
   EXPECT_NE(few.rc, 0);
   EXPECT_NE(few.err.find("gear: error: mpirun -np 2: more ranks than the 1 episodes"), std::string::npos) << few.err;
   EXPECT_FALSE(fs::exists(tmp / "out"));
+  json cfg = json::parse(slurp(kSrc + "/policies/configs/hover_smoke.json"));
+  cfg["ppo"]["n_envs"] = 2;
+  std::ofstream(tmp / "two_envs.json") << cfg.dump(2);
+  const GearRun envs = mpi(3, "train --variant mlp-backbone --config " + (tmp / "two_envs.json").string() +
+                                  " --threads 1 --out " + (tmp / "train").string());
+  EXPECT_NE(envs.rc, 0);
+  EXPECT_NE(envs.err.find("gear: error: mpirun -np 3: more ranks than ppo.n_envs (2)"), std::string::npos) << envs.err;
+  EXPECT_FALSE(fs::exists(tmp / "train"));
   const GearRun one = mpi(2, "fly --policy geometric --sequence scenarios/sequences/power_loop.json --out " +
                                  (tmp / "fly").string());
   EXPECT_NE(one.rc, 0);
