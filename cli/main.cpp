@@ -30,12 +30,12 @@ void check_ranks(int argc, char** argv) {
 
 // one line from rank 0; another rank's error is printed after a pause, so that when every
 // rank fails alike (bad input) rank 0's abort ends the job before the copies appear
-[[noreturn]] void fail(const std::string& line, int code) {
+[[noreturn]] void fail(const std::string& what, int code) {
   if (gear::comm::size() > 1 && gear::comm::rank() != 0) {
     std::this_thread::sleep_for(std::chrono::seconds(1));
-    std::cerr << "gear: error: rank " << gear::comm::rank() << ": " << line.substr(13);
+    std::cerr << "gear: error: rank " << gear::comm::rank() << ": " << what << "\n";
   } else {
-    std::cerr << line;
+    std::cerr << "gear: error: " << what << "\n";
   }
   std::cerr.flush();
   gear::comm::abort(code);
@@ -77,9 +77,9 @@ int main(int argc, char** argv) {
     return rc;
   } catch (const CLI::ParseError& e) {
     // a usage error: one line in the house format, exit 2 (runtime errors exit 1)
-    fail(std::string("gear: error: ") + e.what() + " (gear --help, or gear SUBCOMMAND --help)\n", 2);
+    fail(std::string(e.what()) + " (gear --help, or gear SUBCOMMAND --help)", 2);
   } catch (const std::exception& e) {
-    fail(std::string("gear: error: ") + e.what() + "\n", 1);
+    fail(e.what(), 1);
   }
   gear::comm::finalize();
   return 0;

@@ -61,16 +61,13 @@ class Arena {
     peak_ = std::max(peak_, at + n);
     return at;
   }
-  void give(long long off) { live_.erase(live_.find({off, len_of(off)})); }
+  void give(long long off) {
+    if (live_.erase(off) != 1) throw std::logic_error("c export: arena slot freed twice");
+  }
   long long peak() const { return peak_; }
 
  private:
-  long long len_of(long long off) const {
-    for (const auto& [o, l] : live_)
-      if (o == off) return l;
-    throw std::logic_error("c export: arena slot freed twice");
-  }
-  std::set<std::pair<long long, long long>> live_;
+  std::map<long long, long long> live_;  // offset -> length, in offset order
   long long peak_ = 0;
 };
 
