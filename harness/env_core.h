@@ -8,6 +8,7 @@
 #include "harness/command.h"
 #include "harness/task.h"
 #include "harness/train_tasks.h"
+#include "physics/disturbance.h"
 #include "physics/exit_status.h"
 #include "physics/quad_params.h"
 #include "physics/quad_state.h"
@@ -23,6 +24,7 @@ struct EpisodeSpec {
   TaskGeometry geometry;
   physics::QuadParams params;
   physics::QuadState start;
+  physics::Disturbance disturbance;  // wind and delays (none unless the scenario asks)
 };
 
 // draws geometry and start state for a task (SPEC §3 default starts): hover from a random

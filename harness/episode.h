@@ -19,6 +19,16 @@ struct TrajectorySample {
   Eigen::Vector4d action;  // normalised action applied at this step
 };
 
+// what the episode's drone and air were, for per-episode records (episodes.csv): airframe
+// factors relative to the scenario's preset (scale × randomisation; inertia: mean of the
+// three axes' factors, drag: the horizontal one), the wind and the delays
+struct EpisodeConditions {
+  double mass = 1, inertia = 1, motor_f_max = 1, motor_tau = 1, drag = 1;
+  double wind_speed_m_s = 0;   // |mean wind| (3-D)
+  double gust_sigma_m_s = 0;   // gust intensity (0: none)
+  double action_delay_ms = 0, observation_delay_ms = 0;
+};
+
 struct EpisodeResult {
   int index = 0;               // episode index within the scenario
   Command cmd;
@@ -28,6 +38,7 @@ struct EpisodeResult {
   double error = 0;            // the task's primary error (harness/task.h names it)
   double ret = 0;              // undiscounted return
   int steps = 0;
+  EpisodeConditions conditions;
   std::vector<TrajectorySample> trajectory;  // empty unless recorded
 };
 

@@ -59,6 +59,10 @@ std::string encode_episodes(const std::vector<EpisodeResult>& eps) {
     w.put(e.error);
     w.put(e.ret);
     w.put(static_cast<std::int32_t>(e.steps));
+    const EpisodeConditions& c = e.conditions;
+    for (double x : {c.mass, c.inertia, c.motor_f_max, c.motor_tau, c.drag, c.wind_speed_m_s,
+                     c.gust_sigma_m_s, c.action_delay_ms, c.observation_delay_ms})
+      w.put(x);
     w.put(static_cast<std::int64_t>(e.trajectory.size()));
     for (const auto& t : e.trajectory) {
       w.put(t.t_s);
@@ -90,6 +94,10 @@ void decode_episodes(const std::string& bytes, std::vector<EpisodeResult>& out) 
     e.error = r.get<double>();
     e.ret = r.get<double>();
     e.steps = r.get<std::int32_t>();
+    EpisodeConditions& c = e.conditions;
+    for (double* x : {&c.mass, &c.inertia, &c.motor_f_max, &c.motor_tau, &c.drag, &c.wind_speed_m_s,
+                      &c.gust_sigma_m_s, &c.action_delay_ms, &c.observation_delay_ms})
+      *x = r.get<double>();
     const auto m = r.get<std::int64_t>();
     if (m < 0 || m > static_cast<std::int64_t>(bytes.size())) throw std::runtime_error("episode bytes: bad trajectory");
     e.trajectory.resize(static_cast<size_t>(m));

@@ -56,6 +56,23 @@ void act_in_panels(const Policy& policy, const Eigen::Ref<const Eigen::MatrixXf>
   a.rightCols(r) = pa.leftCols(r);
 }
 
+EpisodeConditions conditions_of(const EpisodeSpec& spec, const physics::QuadParams& nominal) {
+  const physics::Dynamics &d = spec.params.dynamics, &n = nominal.dynamics;
+  EpisodeConditions c;
+  c.mass = d.mass_kg / n.mass_kg;
+  c.inertia = d.inertia_kgm2.cwiseQuotient(n.inertia_kgm2).mean();
+  c.motor_f_max = d.motor_f_max_n / n.motor_f_max_n;
+  c.motor_tau = d.motor_tau_s / n.motor_tau_s;
+  c.drag = d.drag_n_s_per_m.x() / n.drag_n_s_per_m.x();
+  const physics::Disturbance& w = spec.disturbance;
+  c.wind_speed_m_s = w.wind.mean_w.norm();
+  c.gust_sigma_m_s = w.wind.gusts == physics::GustModel::none ? 0.0 : w.wind.sigma_m_s;
+  const double step_ms = 1000.0 * nominal.control.policy_dt_s / nominal.control.substeps;
+  c.action_delay_ms = w.action_delay_substeps * step_ms;
+  c.observation_delay_ms = w.observation_delay_substeps * step_ms;
+  return c;
+}
+
 }  // namespace
 
 RunResult run_scenario(const Scenario& sc, const Policy& policy, const RunOptions& opt) {
@@ -90,20 +107,21 @@ RunResult run_scenario(const Scenario& sc, const Policy& policy, const RunOption
   auto start = [&](int slot, int i) {
     Rng rng = Rng::stream(sc.seed, static_cast<std::uint64_t>(first + i));
     const EpisodeSpec spec = draw_episode(sc, nominal, rng);
-    sim.reset(slot, spec.params, spec.start);
+    sim.reset(slot, spec.params, spec.start, spec.disturbance);
     cores[slot].begin(spec, rng, dt);
     episode_of[slot] = i;
     EpisodeResult& r = res.episodes[i];
     r.index = first + i;
     r.cmd = spec.cmd;
     r.in_distribution = in_distribution(sc, spec.cmd.scalar);
+    r.conditions = conditions_of(spec, nominal);
     if (first + i < opt.record_trajectories) r.trajectory.reserve(cores[slot].horizon_steps() + 1);
   };
   // observe, act on this worker's columns, map to physical actions
   auto observe_act = [&](int b, int e) {
     for (int s = b; s < e; ++s)
       if (episode_of[s] >= 0)
-        cores[s].observe(sim.state(s), nominal, noise, obs_m.col(s).data(), nullptr);
+        cores[s].observe(sim.observed_state(s), nominal, noise, obs_m.col(s).data(), nullptr);
     act_in_panels(policy, obs_m.middleCols(b, e - b), act_m.middleCols(b, e - b));
     for (int s = b; s < e; ++s) {
       if (episode_of[s] < 0) {

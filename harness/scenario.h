@@ -9,9 +9,19 @@
 //              | {"distribution": "set", "values": [x, ...]}   (roll: integers, set only),
 //     "train_range": [lo, hi],
 //     "task_params": {every TaskParams field}, "start": {every StartRanges field},
-//     "physics": {"preset": str, "randomization_level": x,
-//                 "randomization": {every DomainRandomization field}},
-//     "observation_noise": {"enabled": bool, every ObservationNoise field} }
+//     "physics": {"preset": str, "randomization_level": x (0..3),
+//                 "randomization": {every DomainRandomization field},
+//                 "scale": {mass, inertia, motor_f_max, motor_tau, drag} (optional, each
+//                          optional, default 1)},
+//     "observation_noise": {"enabled": bool, every ObservationNoise field},
+//     "wind": {"speed_m_s": R, "direction_rad": R, "vertical_m_s": R (each optional),
+//              "gusts": {"model": "none"} | {"model": "ou", "intensity_m_s": x,
+//                        "time_scale_s": x} | {"model": "dryden", "intensity_m_s": x,
+//                        "length_scale_m": x} (optional)}  (optional),
+//     "latency": {"action_ms": R, "observation_ms": R (each optional)} (optional) }
+//   where R is a number or [lo, hi] (drawn uniformly per episode; latencies on the
+//   physics step's grid). Files without the optional keys give the same episodes as
+//   before the keys existed: the extra draws happen only when a key asks for them.
 #pragma once
 #include <cstdint>
 #include <stdexcept>
@@ -50,6 +60,18 @@ struct Scenario {
   physics::DomainRandomization dr;
   bool observation_noise = false;  // evaluation default: clean actor observations
   ObservationNoise noise;
+  physics::AirframeScale scale;      // applied to the preset before randomisation
+  struct Wind {
+    CommandRange speed_m_s{0, 0};         // mean horizontal speed
+    CommandRange direction_rad{-3.141592653589793, 3.141592653589793};  // it blows towards
+    CommandRange vertical_m_s{0, 0};      // mean vertical component
+    physics::GustModel gusts = physics::GustModel::none;
+    double intensity_m_s = 0, time_scale_s = 1, length_scale_m = 1;
+    bool enabled = false;  // the key is present
+  } wind;
+  struct Latency {
+    CommandRange action_ms{0, 0}, observation_ms{0, 0};
+  } latency;
 };
 
 Scenario load_scenario(const std::string& path);

@@ -96,6 +96,19 @@ class Reader {
     return v.get<std::string>();
   }
 
+  // a number x (→ [x, x]) or [lo, hi], both in [min, max]
+  CommandRange range_or_number(const json& j, const std::string& where, const std::string& key,
+                               double min, double max) const {
+    if (j.at(key).is_number()) {
+      const double x = number(j, where, key, min, max);
+      return {x, x};
+    }
+    const json& v = j.at(key);
+    if (!v.is_array())
+      fail(join(where, key), &v, "expected a number or [lo, hi] in [" + fmt(min) + ", " + fmt(max) + "]");
+    return range(j, where, key, min, max);
+  }
+
   bool boolean(const json& j, const std::string& where, const std::string& key) const {
     const json& v = j.at(key);
     if (!v.is_boolean()) fail(join(where, key), &v, "expected true or false");
@@ -147,7 +160,7 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
   rd.keys(j, "",
           {"name", "task", "episodes", "seed", "command", "train_range", "task_params", "start",
            "physics", "observation_noise"},
-          {"description"});
+          {"description", "wind", "latency"});
 
   Scenario sc;
   sc.path = path;
@@ -257,22 +270,60 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
   // physics
   {
     const json& p = j["physics"];
-    rd.keys(p, "physics", {"preset", "randomization_level", "randomization"});
+    rd.keys(p, "physics", {"preset", "randomization_level", "randomization"}, {"scale"});
     sc.preset = rd.string(p, "physics", "preset");
     try {
       (void)physics::preset(sc.preset);
     } catch (const std::invalid_argument& e) {
       rd.fail("physics.preset", &p["preset"], e.what());
     }
-    sc.randomization_level = rd.number(p, "physics", "randomization_level", 0, 1);
+    sc.randomization_level =
+        rd.number(p, "physics", "randomization_level", 0, physics::kMaxRandomizationLevel);
     const json& d = p["randomization"];
     const std::string w = "physics.randomization";
     rd.keys(d, w, {"mass", "inertia", "motor_f_max", "motor_tau", "drag"});
-    sc.dr.mass = rd.number(d, w, "mass", 0, 0.5);
-    sc.dr.inertia = rd.number(d, w, "inertia", 0, 0.5);
-    sc.dr.motor_f_max = rd.number(d, w, "motor_f_max", 0, 0.5);
-    sc.dr.motor_tau = rd.number(d, w, "motor_tau", 0, 0.5);
-    sc.dr.drag = rd.number(d, w, "drag", 0, 0.5);
+    const double spread = physics::kMaxRandomizationSpread;
+    auto width = [&](const char* key) {
+      const double x = rd.number(d, w, key, 0, spread);
+      if (x * sc.randomization_level > spread)
+        rd.fail(w + "." + key, &d[key],
+                "randomization_level x width = " + fmt(x * sc.randomization_level) + " above " +
+                    fmt(spread) + ": a factor 1 + level U[-w, w] could reach zero");
+      return x;
+    };
+    sc.dr.mass = width("mass");
+    sc.dr.inertia = width("inertia");
+    sc.dr.motor_f_max = width("motor_f_max");
+    sc.dr.motor_tau = width("motor_tau");
+    sc.dr.drag = width("drag");
+    if (p.contains("scale")) {
+      const json& f = p["scale"];
+      const std::string ws = "physics.scale";
+      rd.keys(f, ws, {}, {"mass", "inertia", "motor_f_max", "motor_tau", "drag"});
+      auto factor = [&](const char* key, double lo, double hi) {
+        return f.contains(key) ? rd.number(f, ws, key, lo, hi, true) : 1.0;
+      };
+      sc.scale.mass = factor("mass", 0, 5);
+      sc.scale.inertia = factor("inertia", 0, 5);
+      sc.scale.motor_f_max = factor("motor_f_max", 0, 5);
+      sc.scale.motor_tau = factor("motor_tau", 0, 10);
+      sc.scale.drag = factor("drag", 0, 10);
+    }
+    // the shifted drone, and the weakest one randomisation can draw, must still fly
+    const physics::QuadParams shifted = physics::scaled(physics::preset(sc.preset), sc.scale);
+    const double twr = physics::thrust_to_weight(shifted);
+    const double lvl = sc.randomization_level;
+    const double worst = twr * (1 - lvl * sc.dr.motor_f_max) / (1 + lvl * sc.dr.mass);
+    constexpr double kMinTwr = 1.2;
+    if (twr < kMinTwr)
+      rd.fail("physics.scale", &p["scale"],
+              "thrust-to-weight " + fmt(std::round(twr * 1000) / 1000) + " below " + fmt(kMinTwr) +
+                  ": the drone could barely hover");
+    if (worst < kMinTwr)
+      rd.fail("physics.randomization_level", &p["randomization_level"],
+              "the weakest drone drawn (mass +" + fmt(lvl * sc.dr.mass * 100) + " %, f_max -" +
+                  fmt(lvl * sc.dr.motor_f_max * 100) + " %) has thrust-to-weight " + fmt(std::round(worst * 1000) / 1000) +
+                  ", below " + fmt(kMinTwr));
   }
   // observation noise
   {
@@ -284,6 +335,57 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
     sc.noise.v_m_s = rd.number(n, w, "v_m_s", 0, 1);
     sc.noise.omega_rad_s = rd.number(n, w, "omega_rad_s", 0, 1);
     sc.noise.R = rd.number(n, w, "R", 0, 1);
+  }
+  // wind (physics/disturbance.h)
+  if (j.contains("wind")) {
+    const json& n = j["wind"];
+    const std::string w = "wind";
+    rd.keys(n, w, {}, {"speed_m_s", "direction_rad", "vertical_m_s", "gusts"});
+    Scenario::Wind& wd = sc.wind;
+    wd.enabled = true;
+    if (n.contains("speed_m_s")) wd.speed_m_s = rd.range_or_number(n, w, "speed_m_s", 0, 30);
+    if (n.contains("direction_rad"))
+      wd.direction_rad = rd.range_or_number(n, w, "direction_rad", -2 * kPi, 2 * kPi);
+    if (n.contains("vertical_m_s")) wd.vertical_m_s = rd.range_or_number(n, w, "vertical_m_s", -10, 10);
+    if (n.contains("gusts")) {
+      const json& g = n["gusts"];
+      const std::string wg = "wind.gusts";
+      if (!g.is_object() || !g.contains("model")) rd.fail(wg, &g, "expected an object with a \"model\"");
+      const std::string model = rd.string(g, wg, "model");
+      if (model == "none") {
+        rd.keys(g, wg, {"model"});
+      } else if (model == "ou") {
+        rd.keys(g, wg, {"model", "intensity_m_s", "time_scale_s"});
+        wd.gusts = physics::GustModel::ou;
+        wd.intensity_m_s = rd.number(g, wg, "intensity_m_s", 0, 10);
+        wd.time_scale_s = rd.number(g, wg, "time_scale_s", 0.01, 100);
+      } else if (model == "dryden") {
+        rd.keys(g, wg, {"model", "intensity_m_s", "length_scale_m"});
+        wd.gusts = physics::GustModel::dryden;
+        wd.intensity_m_s = rd.number(g, wg, "intensity_m_s", 0, 10);
+        wd.length_scale_m = rd.number(g, wg, "length_scale_m", 0.1, 1000);
+      } else {
+        rd.fail(wg + ".model", &g["model"], "expected \"none\", \"ou\" or \"dryden\"");
+      }
+    }
+  }
+  // latency: on the physics step's grid, at most kMaxDelaySubsteps steps
+  if (j.contains("latency")) {
+    const json& n = j["latency"];
+    const std::string w = "latency";
+    rd.keys(n, w, {}, {"action_ms", "observation_ms"});
+    const physics::QuadParams nominal = physics::preset(sc.preset);
+    const double step_ms = 1000.0 * nominal.control.policy_dt_s / nominal.control.substeps;
+    auto ms = [&](const char* key) {
+      const CommandRange r = rd.range_or_number(n, w, key, 0, physics::kMaxDelaySubsteps * step_ms);
+      for (double x : {r.lo, r.hi})
+        if (std::abs(x / step_ms - std::round(x / step_ms)) > 1e-9)
+          rd.fail(w + "." + key, &n[key],
+                  "expected a multiple of the physics step (" + fmt(step_ms) + " ms)");
+      return r;
+    };
+    if (n.contains("action_ms")) sc.latency.action_ms = ms("action_ms");
+    if (n.contains("observation_ms")) sc.latency.observation_ms = ms("observation_ms");
   }
   return sc;
 }

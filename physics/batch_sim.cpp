@@ -57,6 +57,16 @@ struct Env {
   double f_sum_cmd_n = 0.0;
   Eigen::Vector3d omega_cmd_b = Eigen::Vector3d::Zero();
   ExitStatus status = ExitStatus::running;
+  // disturbance (physics/disturbance.h); off unless reset() was given one
+  bool wind_on = false;
+  GustProcess gust;
+  int act_delay = 0, obs_delay = 0;  // substeps
+  long long substep = 0;             // substeps since reset
+  long long policy_step = 0;         // step() calls since reset
+  Eigen::Vector4d reset_cmd = Eigen::Vector4d::Zero();
+  std::vector<Eigen::Vector4d> cmd_ring;  // clipped commands of the last policy steps
+  std::vector<QuadState> state_ring;      // states of the last obs_delay + 1 substeps
+  QuadState reset_state, observed;
 };
 
 ExitStatus physics_status(const QuadState& s, const Termination& t) {
@@ -144,8 +154,15 @@ void BatchSim::Impl::step_range(int b, int e) {
       continue;
     }
     const Control& c = params[i].control;
-    env.f_sum_cmd_n = std::clamp(a[0], 0.0, params[i].f_max_total_n());
-    env.omega_cmd_b = a.tail<3>().cwiseMax(-c.omega_cmd_max_rad_s).cwiseMin(c.omega_cmd_max_rad_s);
+    const double f = std::clamp(a[0], 0.0, params[i].f_max_total_n());
+    const Eigen::Vector3d w = a.tail<3>().cwiseMax(-c.omega_cmd_max_rad_s).cwiseMin(c.omega_cmd_max_rad_s);
+    if (env.act_delay == 0) {
+      env.f_sum_cmd_n = f;
+      env.omega_cmd_b = w;
+    } else {
+      env.cmd_ring[env.policy_step % env.cmd_ring.size()] << f, w;
+    }
+    ++env.policy_step;
   }
 
   const int substeps = params[b].control.substeps;
@@ -154,6 +171,14 @@ void BatchSim::Impl::step_range(int b, int e) {
     for (int i = b; i < e; ++i) {
       Env& env = envs[i];
       if (env.status != ExitStatus::running) continue;
+      if (env.act_delay > 0) {  // the command given floor((t - d) / S) policy steps ago
+        const long long src = env.substep - env.act_delay;
+        const Eigen::Vector4d& cmd =
+            src < 0 ? env.reset_cmd : env.cmd_ring[(src / substeps) % env.cmd_ring.size()];
+        env.f_sum_cmd_n = cmd[0];
+        env.omega_cmd_b = cmd.tail<3>();
+      }
+      ++env.substep;
       BodyFrame f;
       world.read(i - off, f);
       Eigen::Matrix3d R_wb;
@@ -168,9 +193,10 @@ void BatchSim::Impl::step_range(int b, int e) {
       const Eigen::Vector4d f_cmd_n = env.mixer.mix(env.f_sum_cmd_n, tau_cmd_b);
       env.motor_n = env.lag.step(env.motor_n, f_cmd_n);
 
-      // thrust along body z, linear drag, motor torques
+      // thrust along body z, linear drag on the air-relative velocity, motor torques
+      const Eigen::Vector3d v_air = env.wind_on ? Eigen::Vector3d(v_w - env.gust.wind_step()) : v_w;
       const Eigen::Vector3d force_w =
-          R_wb.col(2) * env.motor_n.sum() - env.drag.cwiseProduct(v_w);
+          R_wb.col(2) * env.motor_n.sum() - env.drag.cwiseProduct(v_air);
       const Eigen::Vector3d torque_w = R_wb * env.mixer.torque_b(env.motor_n);
       const float fw[3] = {static_cast<float>(force_w.x()), static_cast<float>(force_w.y()),
                            static_cast<float>(force_w.z())};
@@ -179,6 +205,13 @@ void BatchSim::Impl::step_range(int b, int e) {
       world.apply(i - off, fw, tw);
     }
     world.step(dt);
+    for (int i = b; i < e; ++i) {  // history for a delayed observation
+      Env& env = envs[i];
+      if (env.obs_delay == 0 || env.status != ExitStatus::running) continue;
+      QuadState& s = env.state_ring[env.substep % env.state_ring.size()];
+      world.get_state(i - off, s.p_w, s.v_w, s.q_wb, s.omega_b);
+      s.motor_thrust_n = env.motor_n;
+    }
   }
 
   // read-out and physics terminations; terminated envs leave the world until reset
@@ -186,6 +219,10 @@ void BatchSim::Impl::step_range(int b, int e) {
     Env& env = envs[i];
     if (env.status != ExitStatus::running) continue;
     read_state(i);
+    if (env.obs_delay > 0) {
+      const long long t = env.substep - env.obs_delay;
+      env.observed = t <= 0 ? env.reset_state : env.state_ring[t % env.state_ring.size()];
+    }
     env.status = physics_status(states[i], params[i].termination);
     if (env.status != ExitStatus::running) world.set_enabled(i - off, false);
   }
@@ -228,7 +265,9 @@ BatchSim::~BatchSim() {
 int BatchSim::size() const { return impl_->n; }
 int BatchSim::threads() const { return impl_->n_threads; }
 
-void BatchSim::reset(int i, const QuadParams& p, const QuadState& s0) {
+void BatchSim::reset(int i, const QuadParams& p, const QuadState& s0) { reset(i, p, s0, Disturbance{}); }
+
+void BatchSim::reset(int i, const QuadParams& p, const QuadState& s0, const Disturbance& d) {
   Impl& m = *impl_;
   if (i < 0 || i >= m.n)
     throw std::out_of_range("BatchSim::reset: env " + std::to_string(i) + " of " +
@@ -254,6 +293,20 @@ void BatchSim::reset(int i, const QuadParams& p, const QuadState& s0) {
   env.f_sum_cmd_n = env.motor_n.sum();
   env.omega_cmd_b.setZero();
   env.status = ExitStatus::running;
+  for (int delay : {d.action_delay_substeps, d.observation_delay_substeps})
+    if (delay < 0 || delay > kMaxDelaySubsteps)
+      throw std::invalid_argument("BatchSim::reset: env " + std::to_string(i) + ": delay of " +
+                                  std::to_string(delay) + " substeps outside [0, " +
+                                  std::to_string(kMaxDelaySubsteps) + "]");
+  env.wind_on = d.wind.active();
+  env.gust = env.wind_on ? GustProcess(d.wind, dt) : GustProcess();
+  env.act_delay = d.action_delay_substeps;
+  env.obs_delay = d.observation_delay_substeps;
+  env.substep = 0;
+  env.policy_step = 0;
+  env.reset_cmd << env.f_sum_cmd_n, 0, 0, 0;
+  if (env.act_delay > 0) env.cmd_ring.assign(env.act_delay / p.control.substeps + 2, env.reset_cmd);
+  if (env.obs_delay > 0) env.state_ring.resize(env.obs_delay + 1);
 
   const int w = m.world_of(i);
   BulletWorld& world = *m.worlds[w];
@@ -262,6 +315,8 @@ void BatchSim::reset(int i, const QuadParams& p, const QuadState& s0) {
   world.set_mass(b, p.dynamics.mass_kg, p.dynamics.inertia_kgm2);
   world.set_state(b, s0.p_w, s0.v_w, s0.q_wb, s0.omega_b);
   m.read_state(i);  // the float state Bullet actually holds
+  env.reset_state = m.states[i];
+  env.observed = m.states[i];
 }
 
 void BatchSim::step(const Eigen::Ref<const Eigen::Matrix4Xd>& actions) {
@@ -276,6 +331,16 @@ void BatchSim::step(const Eigen::Ref<const Eigen::Matrix4Xd>& actions) {
 }
 
 const QuadState& BatchSim::state(int i) const { return impl_->states.at(i); }
+const QuadState& BatchSim::observed_state(int i) const {
+  const Env& env = impl_->envs.at(i);
+  return env.obs_delay > 0 ? env.observed : impl_->states[i];
+}
+Eigen::Vector4d BatchSim::applied_command(int i) const {
+  const Env& env = impl_->envs.at(i);
+  Eigen::Vector4d c;
+  c << env.f_sum_cmd_n, env.omega_cmd_b;
+  return c;
+}
 const QuadParams& BatchSim::params(int i) const { return impl_->params.at(i); }
 ExitStatus BatchSim::status(int i) const { return impl_->envs.at(i).status; }
 

@@ -21,6 +21,7 @@ std::vector<EpisodeResult> sample() {
     e.error = std::nextafter(0.1, 1.0) * i;
     e.ret = -123.456 * i;
     e.steps = 200 + i;
+    e.conditions = {1.0 + 0.01 * i, 0.9, 1.1, 2.0, 0.5, 3.25 * i, 0.75, 10.0 * i, 20.0};
   }
   TrajectorySample t;
   t.t_s = 0.01;
@@ -52,6 +53,16 @@ TEST(EpisodeCodec, RoundTripIsExact) {
     EXPECT_EQ(back[i].error, v[i].error);
     EXPECT_EQ(back[i].ret, v[i].ret);
     EXPECT_EQ(back[i].steps, v[i].steps);
+    const EpisodeConditions &c = back[i].conditions, &d = v[i].conditions;
+    EXPECT_EQ(c.mass, d.mass);
+    EXPECT_EQ(c.inertia, d.inertia);
+    EXPECT_EQ(c.motor_f_max, d.motor_f_max);
+    EXPECT_EQ(c.motor_tau, d.motor_tau);
+    EXPECT_EQ(c.drag, d.drag);
+    EXPECT_EQ(c.wind_speed_m_s, d.wind_speed_m_s);
+    EXPECT_EQ(c.gust_sigma_m_s, d.gust_sigma_m_s);
+    EXPECT_EQ(c.action_delay_ms, d.action_delay_ms);
+    EXPECT_EQ(c.observation_delay_ms, d.observation_delay_ms);
     ASSERT_EQ(back[i].trajectory.size(), v[i].trajectory.size());
     for (size_t k = 0; k < v[i].trajectory.size(); ++k) {
       const auto &a = back[i].trajectory[k], &b = v[i].trajectory[k];

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -130,11 +131,15 @@ TEST(ScenarioJson, WrongTypes) {
 
 TEST(ScenarioJson, OutOfRangeValues) {
   json j = shipped("scenarios/smoke/hover.json");
-  j["physics"]["randomization"]["mass"] = 0.7;
-  expect_all(error_of(j), {"bad.json", "key 'physics.randomization.mass' = 0.7", "[0, 0.5]"});
+  j["physics"]["randomization"]["mass"] = 0.95;
+  expect_all(error_of(j), {"bad.json", "key 'physics.randomization.mass' = 0.95", "[0, 0.9]"});
   j = shipped("scenarios/smoke/hover.json");
-  j["physics"]["randomization_level"] = 1.5;
-  expect_all(error_of(j), {"key 'physics.randomization_level' = 1.5", "[0, 1]"});
+  j["physics"]["randomization_level"] = 3.5;
+  expect_all(error_of(j), {"key 'physics.randomization_level' = 3.5", "[0, 3]"});
+  j = shipped("scenarios/smoke/hover.json");
+  j["physics"]["randomization_level"] = 3;
+  j["physics"]["randomization"]["drag"] = 0.4;  // 3 × 0.4 = 1.2: a factor could reach 0
+  expect_all(error_of(j), {"key 'physics.randomization.drag' = 0.4", "could reach zero"});
   j = shipped("scenarios/smoke/hover.json");
   j["task_params"]["horizon_s"] = 0;
   expect_all(error_of(j), {"key 'task_params.horizon_s' = 0", "(0, 60]"});
@@ -168,6 +173,91 @@ TEST(ScenarioJson, InconsistentOrUnknownValues) {
   j = shipped("scenarios/smoke/hover.json");
   j["command"]["distribution"] = "normal";
   expect_all(error_of(j), {"key 'command.distribution' = \"normal\"", "\"uniform\" or \"set\""});
+}
+
+// issue: robustness keys (physics.scale, wind, latency) and their bad values
+TEST(ScenarioJson, RobustnessKeysLoad) {
+  json j = shipped("scenarios/smoke/hover.json");
+  j["physics"]["scale"] = {{"mass", 1.25}, {"motor_tau", 2.0}};
+  j["wind"] = {{"speed_m_s", json::array({0, 8})},
+               {"gusts", {{"model", "dryden"}, {"intensity_m_s", 1.0}, {"length_scale_m", 20}}}};
+  j["latency"] = {{"action_ms", 10}, {"observation_ms", json::array({0, 20})}};
+  const Scenario sc = parse_scenario(j.dump(), "ok.json");
+  EXPECT_DOUBLE_EQ(sc.scale.mass, 1.25);
+  EXPECT_DOUBLE_EQ(sc.scale.motor_tau, 2.0);
+  EXPECT_DOUBLE_EQ(sc.scale.inertia, 1.0);
+  EXPECT_TRUE(sc.wind.enabled);
+  EXPECT_EQ(sc.wind.gusts, physics::GustModel::dryden);
+  EXPECT_DOUBLE_EQ(sc.wind.speed_m_s.hi, 8);
+  EXPECT_DOUBLE_EQ(sc.latency.action_ms.lo, 10);
+  EXPECT_DOUBLE_EQ(sc.latency.observation_ms.hi, 20);
+  // the drawn episode carries them: heavier drone, delays on the 1 ms grid
+  Rng rng(1);
+  const EpisodeSpec e = draw_episode(sc, physics::gear_fpv(), rng);
+  EXPECT_GT(e.params.dynamics.mass_kg, 1.25 * 0.46 * 0.9 - 1e-9);
+  EXPECT_EQ(e.disturbance.action_delay_substeps, 10);
+  EXPECT_GE(e.disturbance.observation_delay_substeps, 0);
+  EXPECT_LE(e.disturbance.observation_delay_substeps, 20);
+  EXPECT_LE(e.disturbance.wind.mean_w.head<2>().norm(), 8 + 1e-9);
+}
+
+// a file without the new keys draws exactly the episodes it drew before they existed
+TEST(ScenarioJson, OldFilesDrawUnchangedEpisodes) {
+  json j = shipped("scenarios/smoke/hover.json");
+  const Scenario a = parse_scenario(j.dump(), "a.json");
+  j["physics"]["scale"] = json::object();
+  j["latency"] = {{"action_ms", 0}};
+  const Scenario b = parse_scenario(j.dump(), "b.json");
+  for (int i = 0; i < 5; ++i) {
+    Rng ra = Rng::stream(a.seed, i), rb = Rng::stream(b.seed, i);
+    const EpisodeSpec ea = draw_episode(a, physics::gear_fpv(), ra);
+    const EpisodeSpec eb = draw_episode(b, physics::gear_fpv(), rb);
+    EXPECT_EQ(ea.params.dynamics.mass_kg, eb.params.dynamics.mass_kg);
+    EXPECT_EQ(ea.start.p_w, eb.start.p_w);
+    EXPECT_EQ(ra.next(), rb.next());  // same number of draws
+    EXPECT_FALSE(ea.disturbance.wind.active());
+  }
+}
+
+TEST(ScenarioJson, RobustnessBadValues) {
+  auto with = [](const std::function<void(json&)>& edit) {
+    json j = shipped("scenarios/smoke/hover.json");
+    edit(j);
+    return j;
+  };
+  expect_all(error_of(with([](json& j) { j["physics"]["scale"] = {{"mass", 0}}; })),
+             {"bad.json", "key 'physics.scale.mass' = 0", "(0, 5]"});
+  expect_all(error_of(with([](json& j) { j["physics"]["scale"] = {{"drag", -1}}; })),
+             {"key 'physics.scale.drag' = -1"});
+  expect_all(error_of(with([](json& j) { j["physics"]["scale"] = {{"motor_f_max", 0.25}}; })),
+             {"key 'physics.scale'", "thrust-to-weight 1.025", "below 1.2"});
+  expect_all(error_of(with([](json& j) { j["physics"]["scale"] = {{"weight", 1}}; })),
+             {"unknown key 'physics.scale.weight'"});
+  expect_all(error_of(with([](json& j) {
+               j["physics"]["randomization_level"] = 3;
+               j["physics"]["randomization"]["mass"] = 0.3;
+               j["physics"]["randomization"]["motor_f_max"] = 0.25;
+             })),
+             {"key 'physics.randomization_level'", "weakest drone", "below 1.2"});
+  expect_all(error_of(with([](json& j) { j["wind"] = {{"speed_m_s", "fast"}}; })),
+             {"key 'wind.speed_m_s' = \"fast\"", "expected a number or [lo, hi]"});
+  expect_all(error_of(with([](json& j) { j["wind"] = {{"speed_m_s", json::array({5, 2})}}; })),
+             {"key 'wind.speed_m_s' = [5,2]", "lo <= hi"});
+  // above the bound (and so any non-finite value)
+  expect_all(error_of(with([](json& j) { j["wind"] = {{"speed_m_s", 31}}; })), {"key 'wind.speed_m_s' = 31"});
+  expect_all(error_of(with([](json& j) { j["wind"] = {{"gusts", {{"model", "von-karman"}}}}; })),
+             {"key 'wind.gusts.model'", "\"ou\" or \"dryden\""});
+  expect_all(error_of(with([](json& j) {
+               j["wind"] = {{"gusts", {{"model", "ou"}, {"intensity_m_s", 1}}}};
+             })),
+             {"missing key 'wind.gusts.time_scale_s'"});
+  expect_all(error_of(with([](json& j) { j["wind"] = {{"gust", 1}}; })), {"unknown key 'wind.gust'"});
+  expect_all(error_of(with([](json& j) { j["latency"] = {{"action_ms", -1}}; })),
+             {"key 'latency.action_ms' = -1"});
+  expect_all(error_of(with([](json& j) { j["latency"] = {{"observation_ms", 2.5}}; })),
+             {"key 'latency.observation_ms' = 2.5", "multiple of the physics step (1 ms)"});
+  expect_all(error_of(with([](json& j) { j["latency"] = {{"action", 10}}; })),
+             {"unknown key 'latency.action'"});
 }
 
 }  // namespace

@@ -59,16 +59,46 @@ TEST(Randomization, SameSeedSameDraw) {
 
 TEST(Randomization, BadLevelOrWidthRejected) {
   Rng rng(0);
-  EXPECT_THROW(randomize(gear_fpv(), {}, 1.5, rng), std::invalid_argument);
+  EXPECT_THROW(randomize(gear_fpv(), {}, 3.5, rng), std::invalid_argument);
   EXPECT_THROW(randomize(gear_fpv(), {}, -0.1, rng), std::invalid_argument);
   DomainRandomization dr;
   dr.mass = 1.0;
   try {
-    randomize(gear_fpv(), dr, 0.5, rng);
+    randomize(gear_fpv(), dr, 1.0, rng);
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("mass"), std::string::npos);
   }
+}
+
+// scenarios may go beyond level 1 while every factor stays positive
+TEST(Randomization, LevelAboveOneWithinTheSpreadBound) {
+  Rng rng(3);
+  DomainRandomization dr{0.3, 0.3, 0.3, 0.3, 0.3};
+  const QuadParams n = gear_fpv();
+  for (int k = 0; k < 200; ++k) {
+    const QuadParams p = randomize(n, dr, 3.0, rng);
+    EXPECT_GE(p.dynamics.mass_kg, n.dynamics.mass_kg * 0.1 - 1e-12);
+    EXPECT_LE(p.dynamics.mass_kg, n.dynamics.mass_kg * 1.9 + 1e-12);
+  }
+  dr.mass = 0.31;  // 3 × 0.31 = 0.93 > 0.9
+  EXPECT_THROW(randomize(n, dr, 3.0, rng), std::invalid_argument);
+}
+
+TEST(Randomization, ScaledShiftsTheNominalAirframe) {
+  const QuadParams n = gear_fpv();
+  AirframeScale s;
+  s.mass = 1.25;
+  s.motor_tau = 2.0;
+  s.drag = 0.5;
+  const QuadParams p = scaled(n, s);
+  EXPECT_DOUBLE_EQ(p.dynamics.mass_kg, 1.25 * n.dynamics.mass_kg);
+  EXPECT_DOUBLE_EQ(p.dynamics.motor_tau_s, 2.0 * n.dynamics.motor_tau_s);
+  EXPECT_DOUBLE_EQ(p.dynamics.drag_n_s_per_m.z(), 0.5 * n.dynamics.drag_n_s_per_m.z());
+  EXPECT_EQ(p.dynamics.inertia_kgm2, n.dynamics.inertia_kgm2);
+  EXPECT_NEAR(thrust_to_weight(p), thrust_to_weight(n) / 1.25, 1e-12);
+  s.mass = 0;
+  EXPECT_THROW(scaled(n, s), std::invalid_argument);
 }
 
 }  // namespace
