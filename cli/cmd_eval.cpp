@@ -1,5 +1,5 @@
 // gear eval: evaluate one or more policies on scenario files and write a report
-// (results.json, results.csv, summary.md, plots) into --out, all or nothing.
+// (results.json, results.csv, episodes.csv, summary.md, plots) into --out, all or nothing.
 // gear check: the CI regression check (SPEC §8) — evaluates the baseline's policies (and
 // every shipped policies/*/policy) on the baseline's fixed-seed scenarios and fails when
 // a success rate falls below the committed baseline's Wilson lower bound.
@@ -271,7 +271,7 @@ void write(const reports::EvalReport& report, const EvalArgs& a,
   const auto n_png = std::count_if(files.begin(), files.end(), [](const std::string& f) {
     return f.size() > 4 && f.substr(f.size() - 4) == ".png";
   });
-  std::printf("wrote %s: results.json, results.csv, summary.md, %ld plots\n", a.out.c_str(),
+  std::printf("wrote %s: results.json, results.csv, episodes.csv, summary.md, %ld plots\n", a.out.c_str(),
               static_cast<long>(n_png));
 }
 

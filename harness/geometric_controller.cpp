@@ -59,6 +59,22 @@ GeometricController::GeometricController(const physics::QuadParams& nominal,
 
 void GeometricController::act(const Eigen::Ref<const Eigen::MatrixXf>& obs_in,
                               Eigen::Ref<Eigen::MatrixXf> action) const {
+  Eigen::MatrixXf none(0, 0);
+  act_columns(obs_in, none, action);
+}
+
+void GeometricController::act_with_memory(const Eigen::Ref<const Eigen::MatrixXf>& obs_in,
+                                          Eigen::Ref<Eigen::MatrixXf> memory,
+                                          Eigen::Ref<Eigen::MatrixXf> action) const {
+  if (memory.rows() != memory_dim() || memory.cols() != obs_in.cols())
+    throw std::invalid_argument("GeometricController::act_with_memory: memory must be 3 x " +
+                                std::to_string(obs_in.cols()));
+  act_columns(obs_in, memory, action);
+}
+
+void GeometricController::act_columns(const Eigen::Ref<const Eigen::MatrixXf>& obs_in,
+                                      Eigen::Ref<Eigen::MatrixXf> memory,
+                                      Eigen::Ref<Eigen::MatrixXf> action) const {
   static_assert(obs::kActorDim == 27 && obs::kActionDim == 4, "message below");
   if (obs_in.rows() != obs::kActorDim || action.rows() != obs::kActionDim ||
       action.cols() != obs_in.cols()) {
@@ -75,12 +91,12 @@ void GeometricController::act(const Eigen::Ref<const Eigen::MatrixXf>& obs_in,
   for (Eigen::Index i = 0; i < obs_in.cols(); ++i) {
     float col[obs::kActorDim];
     for (int k = 0; k < obs::kActorDim; ++k) col[k] = obs_in(k, i);
-    const Eigen::Vector4d a = act_one(col);
+    const Eigen::Vector4d a = act_one(col, memory.size() ? memory.col(i).data() : nullptr);
     for (int k = 0; k < obs::kActionDim; ++k) action(k, i) = static_cast<float>(a[k]);
   }
 }
 
-Eigen::Vector4d GeometricController::act_one(const float* o) const {
+Eigen::Vector4d GeometricController::act_one(const float* o, float* integral) const {
   const Decoded d = decode(o);
   const double m = nominal_.dynamics.mass_kg;
   const double g = nominal_.dynamics.gravity_m_s2;
@@ -118,11 +134,32 @@ Eigen::Vector4d GeometricController::act_one(const float* o) const {
     return std::pair<double, Eigen::Vector3d>(thrust, rate);
   };
 
-  // hover law: PD on the relative state, stiffer vertically
+  // integral action: ∫ p dt in the reference frame (x, y horizontal, z up), clamped
+  auto integral_accel = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& v) -> Eigen::Vector3d {
+    if (!integral) return Eigen::Vector3d::Zero();
+    const Eigen::Vector3d p_ref = d.R_rel.transpose() * p;
+    const double dt = nominal_.control.policy_dt_s;
+    const Eigen::Vector3d ki(k_.ki_xy_1_s3, k_.ki_xy_1_s3, k_.ki_z_1_s3);
+    const Eigen::Vector3d lim(k_.a_int_xy_max_m_s2, k_.a_int_xy_max_m_s2, k_.a_int_z_max_m_s2);
+    Eigen::Vector3d a_ref;
+    for (int k = 0; k < 3; ++k) {
+      double I = integral[k];
+      if (p.norm() < k_.integral_zone_m && v.norm() < k_.integral_speed_m_s) I += p_ref[k] * dt;
+      I = std::clamp(I, -lim[k] / ki[k], lim[k] / ki[k]);
+      integral[k] = static_cast<float>(I);
+      a_ref[k] = ki[k] * I;
+    }
+    return d.R_rel * a_ref;  // back into the body frame
+  };
+
+  // hover law: PD on the relative state, stiffer vertically (+ the integral term)
   auto hover_force = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
-    const double pz = p.dot(up), vz = v.dot(up);
-    Eigen::Vector3d a_h = k_.kp_xy_1_s2 * (p - pz * up) + k_.kd_xy_1_s * (v - vz * up);
-    const double a_z = std::clamp(k_.kp_z_1_s2 * pz + k_.kd_z_1_s * vz, -0.8 * g, 2.0 * g);
+    const Eigen::Vector3d a_i = integral_accel(p, v);
+    const double pz = p.dot(up), vz = v.dot(up), a_iz = a_i.dot(up);
+    Eigen::Vector3d a_h = k_.kp_xy_1_s2 * (p - pz * up) + k_.kd_xy_1_s * (v - vz * up) +
+                          (a_i - a_iz * up);
+    const double a_z =
+        std::clamp(k_.kp_z_1_s2 * pz + k_.kd_z_1_s * vz + a_iz, -0.8 * g, 2.0 * g);
     const double a_h_max =
         std::min(k_.a_xy_max_m_s2, std::tan(k_.hover_tilt_max_rad) * (a_z + g));
     if (a_h.norm() > a_h_max) a_h *= a_h_max / a_h.norm();

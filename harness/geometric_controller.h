@@ -18,7 +18,13 @@
 //   rates keeping body x on the roll axis and thrust holding altitude while the thrust
 //   axis points up; within a quarter turn of the end it hands over to the hover law
 //   (upright, heading ψ_des, holding the start point).
-// It is stateless (the Policy interface is const): it ignores the previous action.
+// Integral action (through Policy::act_with_memory, i.e. in the evaluation runner): the
+// hover law adds ki ∫ p_rel dt, integrated in the reference frame (R_relᵀ p_rel) only while
+// within integral_zone_m of the target and slower than integral_speed_m_s relative to it
+// (a steady offset, not the approach), each axis clamped to a_int_max (anti-windup), zero
+// at every episode start. It takes out steady offsets the PD law leaves: a heavier or
+// weaker drone than the nominal one it computes thrust for, a steady wind. act() alone is
+// the memoryless law (the training teacher uses it). It ignores the previous action.
 #pragma once
 #include <Eigen/Core>
 #include <memory>
@@ -57,6 +63,12 @@ struct GeometricGains {
   double roll_handover_rad = 1.5707963267948966;  // roll: hover law within this of the end
   double roll_min_cos = 0.0;     // roll: hold altitude only while cos φ above this
   double roll_idle_frac = 0.05;  // roll: thrust share of f_max while inverted
+  double ki_xy_1_s3 = 6.0;       // integral gains (stable: ki < kp kd on each axis)
+  double ki_z_1_s3 = 40.0;
+  double a_int_xy_max_m_s2 = 10.0;  // anti-windup: |ki ∫| per axis
+  double a_int_z_max_m_s2 = 4.9;
+  double integral_zone_m = 2.0;     // integrate only this close to the target
+  double integral_speed_m_s = 1.0;  //   and this slow relative to it (settling, not approach)
 };
 
 class GeometricController final : public Policy {
@@ -68,10 +80,20 @@ class GeometricController final : public Policy {
   std::string name() const override { return "geometric"; }
   void act(const Eigen::Ref<const Eigen::MatrixXf>& obs,
            Eigen::Ref<Eigen::MatrixXf> action) const override;
-  // one observation column (kActorDim) → one normalised action (kActionDim)
-  Eigen::Vector4d act_one(const float* obs) const;
+  // memory: the position-error integral (3 per env, reference frame)
+  int memory_dim() const override { return 3; }
+  void act_with_memory(const Eigen::Ref<const Eigen::MatrixXf>& obs,
+                       Eigen::Ref<Eigen::MatrixXf> memory,
+                       Eigen::Ref<Eigen::MatrixXf> action) const override;
+  // one observation column (kActorDim) → one normalised action (kActionDim); with
+  // integral (3 floats, updated) the hover law has integral action
+  Eigen::Vector4d act_one(const float* obs, float* integral = nullptr) const;
 
  private:
+  // memory: 3 x B, or 0 x 0 for the memoryless law
+  void act_columns(const Eigen::Ref<const Eigen::MatrixXf>& obs,
+                   Eigen::Ref<Eigen::MatrixXf> memory, Eigen::Ref<Eigen::MatrixXf> action) const;
+
   physics::QuadParams nominal_;
   TaskParams task_;
   GeometricGains k_;

@@ -16,6 +16,18 @@ class Policy {
   // obs: kActorDim × B (columns are envs); action: kActionDim × B, deterministic
   virtual void act(const Eigen::Ref<const Eigen::MatrixXf>& obs,
                    Eigen::Ref<Eigen::MatrixXf> action) const = 0;
+
+  // Memory within an episode (the geometric controller's integral action): a policy that
+  // keeps memory_dim() > 0 numbers per env gets them through act_with_memory, a
+  // memory_dim() × B block that the runner zeroes at each env's episode start and keeps
+  // between steps. act() alone is the memoryless law. The networks have none.
+  virtual int memory_dim() const { return 0; }
+  virtual void act_with_memory(const Eigen::Ref<const Eigen::MatrixXf>& obs,
+                               Eigen::Ref<Eigen::MatrixXf> memory,
+                               Eigen::Ref<Eigen::MatrixXf> action) const {
+    (void)memory;
+    act(obs, action);
+  }
 };
 
 }  // namespace gear::harness

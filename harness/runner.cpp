@@ -41,19 +41,34 @@ TrajectorySample sample_of(const EnvCore& core, const physics::QuadState& s, int
 // values, with other instructions). A worker's column range starts and ends wherever the
 // thread split falls, so the policy gets whole panels: the range's multiple of kPanel at
 // once, and its tail padded to one panel with copies of its last column.
+// A policy with memory (Policy::memory_dim) gets its columns of mem alongside; the padded
+// columns' memory is a scratch copy.
 constexpr int kPanel = 8;
 void act_in_panels(const Policy& policy, const Eigen::Ref<const Eigen::MatrixXf>& o,
-                   Eigen::Ref<Eigen::MatrixXf> a) {
+                   Eigen::Ref<Eigen::MatrixXf> mem, Eigen::Ref<Eigen::MatrixXf> a) {
+  const bool with_memory = mem.rows() > 0;
+  auto act = [&](const auto& obs, auto&& memory, auto&& action) {
+    if (with_memory)
+      policy.act_with_memory(obs, memory, action);
+    else
+      policy.act(obs, action);
+  };
   const Eigen::Index n = o.cols(), full = n / kPanel * kPanel;
-  if (full > 0) policy.act(o.leftCols(full), a.leftCols(full));
+  if (full > 0) act(o.leftCols(full), mem.leftCols(full), a.leftCols(full));
   if (full == n) return;
   const Eigen::Index r = n - full;
   Eigen::Matrix<float, obs::kActorDim, kPanel> po;
   Eigen::Matrix<float, obs::kActionDim, kPanel> pa;
+  Eigen::MatrixXf pm(mem.rows(), kPanel);
   po.leftCols(r) = o.rightCols(r);
-  for (Eigen::Index j = r; j < kPanel; ++j) po.col(j) = o.col(n - 1);
-  policy.act(po, pa);
+  if (with_memory) pm.leftCols(r) = mem.rightCols(r);
+  for (Eigen::Index j = r; j < kPanel; ++j) {
+    po.col(j) = o.col(n - 1);
+    if (with_memory) pm.col(j) = mem.col(n - 1);
+  }
+  act(po, pm, pa);
   a.rightCols(r) = pa.leftCols(r);
+  if (with_memory) mem.rightCols(r) = pm.leftCols(r);
 }
 
 EpisodeConditions conditions_of(const EpisodeSpec& spec, const physics::QuadParams& nominal) {
@@ -102,6 +117,7 @@ RunResult run_scenario(const Scenario& sc, const Policy& policy, const RunOption
   std::vector<long long> slot_steps(B, 0);
   Eigen::MatrixXf obs_m = Eigen::MatrixXf::Zero(obs::kActorDim, B);
   Eigen::MatrixXf act_m = Eigen::MatrixXf::Zero(obs::kActionDim, B);
+  Eigen::MatrixXf mem_m = Eigen::MatrixXf::Zero(policy.memory_dim(), B);  // policy memory
   Eigen::Matrix4Xd phys = Eigen::Matrix4Xd::Zero(4, B);
 
   auto start = [&](int slot, int i) {
@@ -109,6 +125,7 @@ RunResult run_scenario(const Scenario& sc, const Policy& policy, const RunOption
     const EpisodeSpec spec = draw_episode(sc, nominal, rng);
     sim.reset(slot, spec.params, spec.start, spec.disturbance);
     cores[slot].begin(spec, rng, dt);
+    mem_m.col(slot).setZero();
     episode_of[slot] = i;
     EpisodeResult& r = res.episodes[i];
     r.index = first + i;
@@ -122,7 +139,8 @@ RunResult run_scenario(const Scenario& sc, const Policy& policy, const RunOption
     for (int s = b; s < e; ++s)
       if (episode_of[s] >= 0)
         cores[s].observe(sim.observed_state(s), nominal, noise, obs_m.col(s).data(), nullptr);
-    act_in_panels(policy, obs_m.middleCols(b, e - b), act_m.middleCols(b, e - b));
+    act_in_panels(policy, obs_m.middleCols(b, e - b), mem_m.middleCols(b, e - b),
+                  act_m.middleCols(b, e - b));
     for (int s = b; s < e; ++s) {
       if (episode_of[s] < 0) {
         phys.col(s).setZero();  // idle slot: falls out of the simulation

@@ -65,7 +65,9 @@ struct Env {
   long long policy_step = 0;         // step() calls since reset
   Eigen::Vector4d reset_cmd = Eigen::Vector4d::Zero();
   std::vector<Eigen::Vector4d> cmd_ring;  // clipped commands of the last policy steps
-  std::vector<QuadState> state_ring;      // states of the last obs_delay + 1 substeps
+  // the state at substep k S - obs_delay, for the observation at the end of policy step k
+  // (one kept per policy step: only those are ever observed)
+  std::vector<QuadState> state_ring;
   QuadState reset_state, observed;
 };
 
@@ -208,7 +210,9 @@ void BatchSim::Impl::step_range(int b, int e) {
     for (int i = b; i < e; ++i) {  // history for a delayed observation
       Env& env = envs[i];
       if (env.obs_delay == 0 || env.status != ExitStatus::running) continue;
-      QuadState& s = env.state_ring[env.substep % env.state_ring.size()];
+      if ((env.substep + env.obs_delay) % substeps != 0) continue;
+      const long long k = (env.substep + env.obs_delay) / substeps;
+      QuadState& s = env.state_ring[k % env.state_ring.size()];
       world.get_state(i - off, s.p_w, s.v_w, s.q_wb, s.omega_b);
       s.motor_thrust_n = env.motor_n;
     }
@@ -220,8 +224,9 @@ void BatchSim::Impl::step_range(int b, int e) {
     if (env.status != ExitStatus::running) continue;
     read_state(i);
     if (env.obs_delay > 0) {
-      const long long t = env.substep - env.obs_delay;
-      env.observed = t <= 0 ? env.reset_state : env.state_ring[t % env.state_ring.size()];
+      const long long k = env.substep / substeps;  // this policy step's number, from 1
+      env.observed = env.substep - env.obs_delay <= 0 ? env.reset_state
+                                                      : env.state_ring[k % env.state_ring.size()];
     }
     env.status = physics_status(states[i], params[i].termination);
     if (env.status != ExitStatus::running) world.set_enabled(i - off, false);
@@ -306,7 +311,7 @@ void BatchSim::reset(int i, const QuadParams& p, const QuadState& s0, const Dist
   env.policy_step = 0;
   env.reset_cmd << env.f_sum_cmd_n, 0, 0, 0;
   if (env.act_delay > 0) env.cmd_ring.assign(env.act_delay / p.control.substeps + 2, env.reset_cmd);
-  if (env.obs_delay > 0) env.state_ring.resize(env.obs_delay + 1);
+  if (env.obs_delay > 0) env.state_ring.resize(env.obs_delay / p.control.substeps + 2);
 
   const int w = m.world_of(i);
   BulletWorld& world = *m.worlds[w];

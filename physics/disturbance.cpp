@@ -39,26 +39,43 @@ GustProcess::GustProcess(const WindSpec& w, double dt) : model_(w.gusts), mean_(
     c_ = 1 / std::sqrt(var);
   }
   // start in the stationary distribution
-  for (int k = 0; k < 3; ++k) x1_[k] = rng_.normal();
+  for (int k = 0; k < 3; ++k) x1_[k] = normal();
   if (model_ == GustModel::dryden) {
     // x2 | x1 for the stationary joint normal
     const double a = a_, p12 = a / (1 + a);
     const double p22 = ((1 - a) * (1 - a) + 2 * a * (1 - a) * p12) / (1 - a * a);
-    for (int k = 1; k < 3; ++k) x2_[k] = p12 * x1_[k] + std::sqrt(std::max(0.0, p22 - p12 * p12)) * rng_.normal();
+    for (int k = 1; k < 3; ++k) x2_[k] = p12 * x1_[k] + std::sqrt(std::max(0.0, p22 - p12 * p12)) * normal();
   }
+}
+
+double GustProcess::normal() {
+  if (has_spare_) {
+    has_spare_ = false;
+    return spare_;
+  }
+  double u, v, q;
+  do {
+    u = 2 * rng_.uniform() - 1;
+    v = 2 * rng_.uniform() - 1;
+    q = u * u + v * v;
+  } while (q >= 1 || q == 0);
+  const double f = std::sqrt(-2 * std::log(q) / q);
+  spare_ = v * f;
+  has_spare_ = true;
+  return u * f;
 }
 
 Eigen::Vector3d GustProcess::step() {
   if (model_ == GustModel::none) return Eigen::Vector3d::Zero();
   if (model_ == GustModel::ou) {
-    for (int k = 0; k < 3; ++k) x1_[k] = a_ * x1_[k] + b_ * rng_.normal();
+    for (int k = 0; k < 3; ++k) x1_[k] = a_ * x1_[k] + b_ * normal();
     return sigma_ * x1_;
   }
   // dryden: u first order, v and w second order (in the mean-wind frame)
   Eigen::Vector3d g;
   for (int k = 0; k < 3; ++k) {
     const double x1 = x1_[k];
-    x1_[k] = a_ * x1 + b_ * rng_.normal();
+    x1_[k] = a_ * x1 + b_ * normal();
     if (k == 0) {
       g[k] = x1_[k];
     } else {

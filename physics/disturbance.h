@@ -64,6 +64,11 @@ class GustProcess {
   double sigma_ = 0;
   Eigen::Vector3d x1_ = Eigen::Vector3d::Zero(), x2_ = Eigen::Vector3d::Zero();
   Rng rng_;
+  // standard normals by Marsaglia's polar method, two per draw (one kept): a third of
+  // Box–Muller's transcendental calls, on the hot path of every substep
+  double normal();
+  double spare_ = 0;
+  bool has_spare_ = false;
 };
 
 }  // namespace gear::physics

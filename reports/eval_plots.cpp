@@ -219,21 +219,23 @@ void timeseries_figure(const PolicyRecord& p, const TaskRun& run, const Scenario
 }
 
 struct Bin {
-  double sum_cmd = 0;
+  double sum_x = 0;
   int n = 0, k = 0;
 };
 
-// bins of the command scalar: one per value when there are few distinct values (a set
-// or integer turns), else equal-width bins over the scenario's range
-std::vector<Bin> bin_commands(const TaskRun& run, const ScenarioRecord& sc) {
+using EpisodeValue = double (*)(const EpisodeResult&);
+
+// bins of a per-episode value: one per value when there are few distinct values (a set,
+// integer turns, latencies in ms), else equal-width bins over [lo, hi] widened to the data
+std::vector<Bin> bin_by(const TaskRun& run, EpisodeValue value, double lo, double hi) {
   std::set<double> distinct;
-  for (const auto& e : run.episodes) distinct.insert(e.cmd.scalar);
+  for (const auto& e : run.episodes) distinct.insert(value(e));
   std::vector<Bin> bins;
   if (distinct.size() <= 21) {
     std::map<double, Bin> by_value;
     for (const auto& e : run.episodes) {
-      Bin& b = by_value[e.cmd.scalar];
-      b.sum_cmd += e.cmd.scalar;
+      Bin& b = by_value[value(e)];
+      b.sum_x += value(e);
       ++b.n;
       b.k += e.success ? 1 : 0;
     }
@@ -241,13 +243,13 @@ std::vector<Bin> bin_commands(const TaskRun& run, const ScenarioRecord& sc) {
     return bins;
   }
   const int n_bins = 16;
-  const double lo = std::min(sc.cmd.lo, *distinct.begin());
-  const double hi = std::max(sc.cmd.hi, *distinct.rbegin());
+  lo = std::min(lo, *distinct.begin());
+  hi = std::max(hi, *distinct.rbegin());
   bins.resize(n_bins);
   for (const auto& e : run.episodes) {
-    const int i = std::clamp(static_cast<int>((e.cmd.scalar - lo) / (hi - lo) * n_bins), 0,
+    const int i = std::clamp(static_cast<int>((value(e) - lo) / (hi - lo) * n_bins), 0,
                              n_bins - 1);
-    bins[i].sum_cmd += e.cmd.scalar;
+    bins[i].sum_x += value(e);
     ++bins[i].n;
     bins[i].k += e.success ? 1 : 0;
   }
@@ -255,35 +257,77 @@ std::vector<Bin> bin_commands(const TaskRun& run, const ScenarioRecord& sc) {
   return bins;
 }
 
-bool command_varies(const TaskRun& run) {
+double command_of(const EpisodeResult& e) { return e.cmd.scalar; }
+
+bool varies(const TaskRun& run, EpisodeValue value) {
   for (const auto& e : run.episodes)
-    if (e.cmd.scalar != run.episodes.front().cmd.scalar) return true;
+    if (value(e) != value(run.episodes.front())) return true;
   return false;
+}
+
+// the conditions an SR-vs-factor figure can be drawn against (harness::EpisodeConditions)
+struct Factor {
+  const char* slug;
+  const char* axis;
+  EpisodeValue value;
+};
+const Factor kFactors[] = {
+    {"mass", "mass factor (x nominal)", [](const EpisodeResult& e) { return e.conditions.mass; }},
+    {"inertia", "inertia factor (x nominal)", [](const EpisodeResult& e) { return e.conditions.inertia; }},
+    {"motor_f_max", "motor thrust factor (x nominal)",
+     [](const EpisodeResult& e) { return e.conditions.motor_f_max; }},
+    {"motor_tau", "motor time constant factor (x nominal)",
+     [](const EpisodeResult& e) { return e.conditions.motor_tau; }},
+    {"drag", "drag factor (x nominal)", [](const EpisodeResult& e) { return e.conditions.drag; }},
+    {"wind", "mean wind speed (m/s)", [](const EpisodeResult& e) { return e.conditions.wind_speed_m_s; }},
+    {"action_delay", "action delay (ms)", [](const EpisodeResult& e) { return e.conditions.action_delay_ms; }},
+    {"observation_delay", "observation delay (ms)",
+     [](const EpisodeResult& e) { return e.conditions.observation_delay_ms; }},
+};
+
+// success rate (Wilson 95 % bars) against value, one curve per policy; false: nothing drawn
+bool sr_curves(plot::Axes& ax, const EvalReport& r, int scenario, EpisodeValue value, double lo,
+               double hi) {
+  bool any = false;
+  for (std::size_t pi = 0; pi < r.policies.size(); ++pi)
+    for (const auto& run : r.policies[pi].runs) {
+      if (run.scenario != scenario || run.episodes.empty() || !varies(run, value)) continue;
+      std::vector<double> x, y, ci_lo, ci_hi;
+      for (const Bin& b : bin_by(run, value, lo, hi)) {
+        const auto ci = metrics::wilson_interval(b.k, b.n);
+        x.push_back(b.sum_x / b.n);
+        y.push_back(100.0 * b.k / b.n);
+        ci_lo.push_back(100 * ci.lo);
+        ci_hi.push_back(100 * ci.hi);
+      }
+      const plot::Color c = plot::palette(static_cast<int>(pi));
+      ax.line(x, y, {c, 2});
+      ax.errorbar(x, y, ci_lo, ci_hi, {c, 2, plot::LineStyle::solid, plot::Marker::circle, 4},
+                  r.policies[pi].label);
+      any = true;
+    }
+  return any;
+}
+
+// one figure per condition that varies within the scenario (mass, wind, delay, ...)
+void sr_vs_factor_figure(const EvalReport& r, int scenario, const Factor& f, const std::string& path) {
+  const ScenarioRecord& sc = r.scenarios[scenario];
+  plot::Axes ax;
+  if (!sr_curves(ax, r, scenario, f.value, 1e300, -1e300)) return;
+  ax.ylim(-3, 103);
+  ax.title(sc.name + ": success rate vs " + f.slug + " (95 % Wilson intervals)");
+  ax.xlabel(f.axis);
+  ax.ylabel("success rate (%)");
+  cv::Mat img = plot::figure(900, 520);
+  ax.draw(img, cv::Rect(0, 0, 900, 520));
+  plot::save_png(img, path);
 }
 
 void sr_vs_cmd_figure(const EvalReport& r, int scenario, const std::string& path) {
   const ScenarioRecord& sc = r.scenarios[scenario];
   plot::Axes ax;
   ax.span_x(sc.train.lo, sc.train.hi, {120, 200, 120}, 0.3, "training range (ID)");
-  bool any = false;
-  for (std::size_t pi = 0; pi < r.policies.size(); ++pi)
-    for (const auto& run : r.policies[pi].runs) {
-      if (run.scenario != scenario || run.episodes.empty() || !command_varies(run)) continue;
-      std::vector<double> x, y, lo, hi;
-      for (const Bin& b : bin_commands(run, sc)) {
-        const auto ci = metrics::wilson_interval(b.k, b.n);
-        x.push_back(b.sum_cmd / b.n);
-        y.push_back(100.0 * b.k / b.n);
-        lo.push_back(100 * ci.lo);
-        hi.push_back(100 * ci.hi);
-      }
-      const plot::Color c = plot::palette(static_cast<int>(pi));
-      ax.line(x, y, {c, 2});
-      ax.errorbar(x, y, lo, hi, {c, 2, plot::LineStyle::solid, plot::Marker::circle, 4},
-                  r.policies[pi].label);
-      any = true;
-    }
-  if (!any) return;
+  if (!sr_curves(ax, r, scenario, command_of, sc.cmd.lo, sc.cmd.hi)) return;
   ax.ylim(-3, 103);
   ax.title(sc.name + ": success rate vs command (95 % Wilson intervals)");
   ax.xlabel(cmd_axis(sc.task));
@@ -326,9 +370,14 @@ std::vector<std::string> write_eval_plots(const EvalReport& r, const std::string
       emit("trajectories_" + stem, [&](const std::string& f) { trajectory_figure(p, run, sc, f); });
       emit("timeseries_" + stem, [&](const std::string& f) { timeseries_figure(p, run, sc, f); });
     }
-  for (std::size_t s = 0; s < r.scenarios.size(); ++s)
+  for (std::size_t s = 0; s < r.scenarios.size(); ++s) {
     emit("sr_vs_cmd_" + sc_slug[s] + ".png",
          [&](const std::string& f) { sr_vs_cmd_figure(r, static_cast<int>(s), f); });
+    for (const Factor& factor : kFactors)
+      emit("sr_vs_" + std::string(factor.slug) + "_" + sc_slug[s] + ".png", [&](const std::string& f) {
+        sr_vs_factor_figure(r, static_cast<int>(s), factor, f);
+      });
+  }
   return written;
 }
 

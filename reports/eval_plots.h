@@ -4,7 +4,10 @@
 //   timeseries_<policy>_<scenario>.png: position, attitude, body rates, motor thrusts and
 //     the normalised action of the first recorded episode;
 //   sr_vs_cmd_<scenario>.png: success rate (Wilson 95 % bars) versus the command scalar,
-//     one curve per policy, the training range shaded (scenarios whose command varies).
+//     one curve per policy, the training range shaded (scenarios whose command varies);
+//   sr_vs_<factor>_<scenario>.png: the same against each episode condition that varies
+//     within the scenario (mass, inertia, motor_f_max, motor_tau, drag, wind,
+//     action_delay, observation_delay: harness::EpisodeConditions).
 #pragma once
 #include <string>
 #include <vector>

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "reports/episodes_csv.h"
 #include "reports/eval_plots.h"
 #include "reports/paper_table.h"
 #include "reports/results_csv.h"
@@ -50,6 +51,8 @@ std::vector<std::string> write_eval_report(const EvalReport& report, const std::
     files.push_back("results.json");
     write_text(stage_path / "results.csv", results_csv(report));
     files.push_back("results.csv");
+    write_text(stage_path / "episodes.csv", episodes_csv(report));
+    files.push_back("episodes.csv");
     write_text(stage_path / "summary.md", summary_markdown(report, paper ? &*paper : nullptr));
     files.push_back("summary.md");
     for (const auto& [name, text] : options.extra_files) {

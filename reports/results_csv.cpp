@@ -5,14 +5,15 @@
 #include <sstream>
 
 namespace gear::reports {
-namespace {
 
-std::string field(const std::string& s) {
+std::string csv_field(const std::string& s) {
   if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
   std::string q = "\"";
   for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
   return q + "\"";
 }
+
+namespace {
 
 // enough digits to round-trip a double
 std::string num(double v) {
@@ -33,8 +34,8 @@ std::string results_csv(const EvalReport& r) {
   for (const auto& p : r.policies)
     for (const auto& run : p.runs)
       for (const auto& m : run.metrics) {
-        out << field(p.variant) << ',' << field(p.label) << ',' << field(p.policy) << ','
-            << field(r.scenarios.at(run.scenario).name) << ',' << harness::to_string(m.task)
+        out << csv_field(p.variant) << ',' << csv_field(p.label) << ',' << csv_field(p.policy) << ','
+            << csv_field(r.scenarios.at(run.scenario).name) << ',' << harness::to_string(m.task)
             << ',' << metrics::to_string(m.split) << ',' << m.episodes << ',' << m.successes
             << ',' << num(m.success_rate) << ',' << num(m.success_ci.lo) << ','
             << num(m.success_ci.hi) << ',' << num(m.scd) << ','

@@ -10,4 +10,7 @@ namespace gear::reports {
 // header + rows, RFC 4180 quoting where a field needs it
 std::string results_csv(const EvalReport& report);
 
+// one CSV field: quoted (RFC 4180) when it holds a comma, quote or line break
+std::string csv_field(const std::string& s);
+
 }  // namespace gear::reports

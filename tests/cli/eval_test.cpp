@@ -6,6 +6,7 @@
 // on the committed baseline and fails on a baseline the run cannot meet.
 #include "gear_cli.h"
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 namespace {
@@ -142,6 +143,89 @@ TEST_F(Eval, NetworkMetricsDoNotDependOnThreadsAtOddEpisodeCounts) {
     const json j = json::parse(slurp(out / "results.json"));
     if (first.is_null()) first = j["results"];
     EXPECT_EQ(j["results"], first) << "--threads " << t;
+  }
+}
+
+// episodes.csv: one row per episode, its success column sums to results' successes, the
+// conditions are the ones drawn; SR-vs-factor plots for the factor that varies
+TEST_F(Eval, EpisodesCsvAndFactorPlots) {
+  const fs::path out = tmp / "out";
+  const GearRun r = gear("eval --policy geometric --policy policies/emlp-multihead-film/policy "
+                         "--scenario scenarios/robustness/hover_mass_sweep.json "
+                         "scenarios/robustness/hover_action_latency.json --episodes 40 --threads 2 --out '" +
+                         out.string() + "'");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const json j = json::parse(slurp(out / "results.json"));
+  long long successes = 0, episodes = 0;
+  for (const auto& row : j["results"])
+    if (row["split"] == "all") successes += row["successes"].get<long long>(), episodes += row["episodes"].get<long long>();
+  const auto success = csv_column(out / "episodes.csv", "success");
+  EXPECT_EQ(static_cast<long long>(success.size()), episodes);
+  EXPECT_EQ(episodes, 2 * 2 * 40);
+  double sum = 0;
+  for (double x : success) sum += x;
+  EXPECT_EQ(static_cast<long long>(sum), successes);
+  const auto mass = csv_column(out / "episodes.csv", "mass");
+  const auto delay = csv_column(out / "episodes.csv", "action_delay_ms");
+  double lo = 1e9, hi = -1e9;
+  for (size_t i = 0; i < mass.size() / 2; ++i) lo = std::min(lo, mass[i]), hi = std::max(hi, mass[i]);
+  EXPECT_GE(lo, 0.7 - 1e-9);
+  EXPECT_LE(hi, 1.5 + 1e-9);
+  EXPECT_GT(hi - lo, 0.4);  // it varies
+  for (double d : delay) EXPECT_EQ(d, std::round(d));
+  EXPECT_TRUE(fs::exists(out / "plots" / "sr_vs_mass_robust-hover_mass_sweep.png"));
+  EXPECT_TRUE(fs::exists(out / "plots" / "sr_vs_action_delay_robust-hover_action_latency.png"));
+  EXPECT_FALSE(fs::exists(out / "plots" / "sr_vs_wind_robust-hover_mass_sweep.png"));
+}
+
+// wind, gusts and delays keep results independent of the thread count
+TEST_F(Eval, WindAndLatencyDoNotDependOnThreads) {
+  const fs::path sc = tmp / "windy.json";
+  json s = json::parse(slurp(kSrc + "/scenarios/robustness/hover_combined.json"));
+  s["latency"]["observation_ms"] = json::array({0, 15});
+  std::ofstream(sc) << s.dump();
+  json first;
+  for (const char* t : {"1", "3"}) {
+    const fs::path out = tmp / (std::string("t") + t);
+    const GearRun r = gear("eval --policy geometric --policy policies/emlp-multihead-film/policy --scenario '" +
+                           sc.string() + "' --episodes 37 --no-plots --threads " + t + " --out '" + out.string() + "'");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const json j = json::parse(slurp(out / "results.json"));
+    if (first.is_null()) first = j["results"];
+    EXPECT_EQ(j["results"], first) << "--threads " << t;
+  }
+}
+
+// bad robustness keys: one error line naming the file and key, --out untouched
+TEST_F(Eval, BadRobustnessKeysLeaveOutUntouched) {
+  const fs::path out = tmp / "out";
+  fs::create_directories(out);
+  std::ofstream(out / "results.json") << "{}";
+  const json base = json::parse(slurp(kSrc + "/scenarios/robustness/hover_combined.json"));
+  const std::vector<std::pair<json, std::string>> cases = {
+      {{{"physics", {{"scale", {{"mass", -1}}}}}}, "physics.scale.mass"},
+      {{{"physics", {{"scale", {{"motor_f_max", 0.3}}}}}}, "thrust-to-weight"},
+      // written as 1e400 below: the JSON parser refuses it, quoting the number
+      {{{"wind", {{"speed_m_s", 12345.5}}}}, "1e400"},
+      {{{"wind", {{"speed_m_s", 30.5}}}}, "wind.speed_m_s"},
+      {{{"latency", {{"action_ms", 0.5}}}}, "latency.action_ms"},
+      {{{"latency", {{"observation_ms", -10}}}}, "latency.observation_ms"},
+      {{{"wind", {{"gusts", {{"model", "dryden"}, {"intensity_m_s", 1}, {"length_scale_m", 20}, {"x", 1}}}}}},
+       "wind.gusts.x"},
+  };
+  for (const auto& [patch, key] : cases) {
+    json s = base;
+    s.merge_patch(patch);
+    const fs::path f = tmp / "bad.json";
+    std::string text = s.dump();
+    if (const auto at = text.find("12345.5"); at != std::string::npos) text.replace(at, 7, "1e400");
+    std::ofstream(f) << text;
+    const GearRun r = gear("eval --policy geometric --scenario '" + f.string() + "' --out '" + out.string() + "'");
+    EXPECT_EQ(r.rc, 1) << key;
+    EXPECT_NE(r.err.find("gear: error: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("bad.json"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(key), std::string::npos) << key << ": " << r.err;
+    EXPECT_EQ(slurp(out / "results.json"), "{}");
   }
 }
 

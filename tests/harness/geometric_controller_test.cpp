@@ -88,6 +88,71 @@ TEST(GeometricController, ActsColumnByColumn) {
   EXPECT_THROW(geo.act(obs, bad), std::invalid_argument);
 }
 
+// the same controller without its memory: act() only (what the runner calls for a policy
+// whose memory_dim() is 0)
+class Memoryless final : public Policy {
+ public:
+  explicit Memoryless(const Policy& p) : p_(p) {}
+  std::string name() const override { return "memoryless"; }
+  void act(const Eigen::Ref<const Eigen::MatrixXf>& o, Eigen::Ref<Eigen::MatrixXf> a) const override {
+    p_.act(o, a);
+  }
+
+ private:
+  const Policy& p_;
+};
+
+// a 25 % heavier drone: the PD law computes thrust for the nominal mass and sags by
+// 0.25 g / kp_z ≈ 0.1 m, at the hover tolerance; the integral takes the sag out
+TEST(GeometricController, IntegralActionHoldsAHeavierDrone) {
+  const Scenario sc = load_scenario(std::string(GEAR_SOURCE_DIR) + "/scenarios/robustness/hover_mass_1.25.json");
+  const GeometricController geo(physics::preset(sc.preset), sc.task_params);
+  const Memoryless pd(geo);
+  RunOptions opt;
+  opt.threads = 2;
+  opt.episodes = 128;
+  auto rate_and_error = [&](const Policy& p) {
+    const RunResult r = run_scenario(sc, p, opt);
+    double k = 0, err = 0;
+    for (const auto& e : r.episodes) k += e.success, err += e.error;
+    return std::pair(k / r.episodes.size(), err / r.episodes.size());
+  };
+  const auto [sr_i, err_i] = rate_and_error(geo);
+  const auto [sr_pd, err_pd] = rate_and_error(pd);
+  EXPECT_GE(sr_i, 0.95);
+  EXPECT_LT(err_i, 0.5 * err_pd);
+  EXPECT_LT(sr_pd, sr_i);
+}
+
+// the integral is bounded (anti-windup) and only grows near the target and slowly moving
+TEST(GeometricController, IntegralIsClampedAndGated) {
+  const physics::QuadParams n = physics::gear_fpv();
+  const GeometricGains k;
+  const GeometricController geo(n, TaskParams{}, k);
+  Eigen::MatrixXf o = Eigen::MatrixXf::Zero(obs::kActorDim, 1);
+  for (int i = 0; i < 3; ++i) o(obs::kRRel + 4 * i, 0) = 1;  // level, facing the reference
+  o(obs::kCmd + 0, 0) = 1;                                  // hover
+  o(obs::kPRel + 2, 0) = 0.3;                               // 0.3 m below the target
+  Eigen::MatrixXf mem = Eigen::MatrixXf::Zero(3, 1), a(obs::kActionDim, 1);
+  geo.act_with_memory(o, mem, a);
+  EXPECT_NEAR(mem(2, 0), 0.3 * n.control.policy_dt_s, 1e-6);
+  for (int i = 0; i < 100000; ++i) geo.act_with_memory(o, mem, a);
+  EXPECT_NEAR(mem(2, 0), k.a_int_z_max_m_s2 / k.ki_z_1_s3, 1e-6);
+  // far away or approaching fast: no integration
+  Eigen::MatrixXf far = o, fast = o, m0 = Eigen::MatrixXf::Zero(3, 1), m1 = m0;
+  far(obs::kPRel + 0, 0) = 3.0;
+  fast(obs::kVRel + 0, 0) = 2.0;
+  geo.act_with_memory(far, m0, a);
+  geo.act_with_memory(fast, m1, a);
+  EXPECT_EQ(m0.norm(), 0.0f);
+  EXPECT_EQ(m1.norm(), 0.0f);
+  // act() alone is the memoryless law: the same as zero memory that is then discarded
+  Eigen::MatrixXf a0(obs::kActionDim, 1), a1(obs::kActionDim, 1);
+  geo.act(far, a0);
+  geo.act_with_memory(far, m0, a1);
+  EXPECT_EQ(a0, a1);
+}
+
 TEST(GeometricController, DISABLED_PaperSuite) {
   // GEAR_EPISODES limits the episodes per task (default: the scenario's 4096)
   const char* n = std::getenv("GEAR_EPISODES");
