@@ -259,26 +259,35 @@ std::vector<Bin> bin_by(const TaskRun& run, EpisodeValue value, double lo, doubl
 
 double command_of(const EpisodeResult& e) { return e.cmd.scalar; }
 
+// beyond rounding (a fixed wind speed in a drawn direction is 5 ± 1 ulp)
 bool varies(const TaskRun& run, EpisodeValue value) {
+  const double x0 = value(run.episodes.front());
   for (const auto& e : run.episodes)
-    if (value(e) != value(run.episodes.front())) return true;
+    if (std::abs(value(e) - x0) > 1e-9 * std::max(1.0, std::abs(x0))) return true;
   return false;
 }
 
-// the conditions an SR-vs-factor figure can be drawn against (harness::EpisodeConditions)
+// the conditions an SR-vs-factor figure can be drawn against (harness::EpisodeConditions);
+// an airframe factor (min_ratio > 1) only where it spreads wider than the usual ±10 %
+// randomisation (max/min ≥ min_ratio; ±10 % gives 1.22), the others wherever they vary
 struct Factor {
   const char* slug;
   const char* axis;
   EpisodeValue value;
+  double min_ratio = 1;
 };
+constexpr double kAirframeRatio = 1.3;
 const Factor kFactors[] = {
-    {"mass", "mass factor (x nominal)", [](const EpisodeResult& e) { return e.conditions.mass; }},
-    {"inertia", "inertia factor (x nominal)", [](const EpisodeResult& e) { return e.conditions.inertia; }},
+    {"mass", "mass factor (x nominal)", [](const EpisodeResult& e) { return e.conditions.mass; },
+     kAirframeRatio},
+    {"inertia", "inertia factor (x nominal)", [](const EpisodeResult& e) { return e.conditions.inertia; },
+     kAirframeRatio},
     {"motor_f_max", "motor thrust factor (x nominal)",
-     [](const EpisodeResult& e) { return e.conditions.motor_f_max; }},
+     [](const EpisodeResult& e) { return e.conditions.motor_f_max; }, kAirframeRatio},
     {"motor_tau", "motor time constant factor (x nominal)",
-     [](const EpisodeResult& e) { return e.conditions.motor_tau; }},
-    {"drag", "drag factor (x nominal)", [](const EpisodeResult& e) { return e.conditions.drag; }},
+     [](const EpisodeResult& e) { return e.conditions.motor_tau; }, kAirframeRatio},
+    {"drag", "drag factor (x nominal)", [](const EpisodeResult& e) { return e.conditions.drag; },
+     kAirframeRatio},
     {"wind", "mean wind speed (m/s)", [](const EpisodeResult& e) { return e.conditions.wind_speed_m_s; }},
     {"action_delay", "action delay (ms)", [](const EpisodeResult& e) { return e.conditions.action_delay_ms; }},
     {"observation_delay", "observation delay (ms)",
@@ -287,11 +296,16 @@ const Factor kFactors[] = {
 
 // success rate (Wilson 95 % bars) against value, one curve per policy; false: nothing drawn
 bool sr_curves(plot::Axes& ax, const EvalReport& r, int scenario, EpisodeValue value, double lo,
-               double hi) {
+               double hi, double min_ratio = 1) {
   bool any = false;
   for (std::size_t pi = 0; pi < r.policies.size(); ++pi)
     for (const auto& run : r.policies[pi].runs) {
       if (run.scenario != scenario || run.episodes.empty() || !varies(run, value)) continue;
+      if (min_ratio > 1) {
+        double mn = 1e300, mx = -1e300;
+        for (const auto& e : run.episodes) mn = std::min(mn, value(e)), mx = std::max(mx, value(e));
+        if (!(mx >= min_ratio * mn)) continue;
+      }
       std::vector<double> x, y, ci_lo, ci_hi;
       for (const Bin& b : bin_by(run, value, lo, hi)) {
         const auto ci = metrics::wilson_interval(b.k, b.n);
@@ -313,7 +327,7 @@ bool sr_curves(plot::Axes& ax, const EvalReport& r, int scenario, EpisodeValue v
 void sr_vs_factor_figure(const EvalReport& r, int scenario, const Factor& f, const std::string& path) {
   const ScenarioRecord& sc = r.scenarios[scenario];
   plot::Axes ax;
-  if (!sr_curves(ax, r, scenario, f.value, 1e300, -1e300)) return;
+  if (!sr_curves(ax, r, scenario, f.value, 1e300, -1e300, f.min_ratio)) return;
   ax.ylim(-3, 103);
   ax.title(sc.name + ": success rate vs " + f.slug + " (95 % Wilson intervals)");
   ax.xlabel(f.axis);

@@ -176,6 +176,8 @@ TEST_F(Eval, EpisodesCsvAndFactorPlots) {
   EXPECT_TRUE(fs::exists(out / "plots" / "sr_vs_mass_robust-hover_mass_sweep.png"));
   EXPECT_TRUE(fs::exists(out / "plots" / "sr_vs_action_delay_robust-hover_action_latency.png"));
   EXPECT_FALSE(fs::exists(out / "plots" / "sr_vs_wind_robust-hover_mass_sweep.png"));
+  // the usual ±10 % randomisation alone draws no factor figure
+  EXPECT_FALSE(fs::exists(out / "plots" / "sr_vs_mass_robust-hover_action_latency.png"));
 }
 
 // wind, gusts and delays keep results independent of the thread count
