@@ -134,6 +134,8 @@ std::string command_line(const EvalArgs& a, const std::string& sub) {
   if (a.episodes >= 0) s += " --episodes " + std::to_string(a.episodes);
   if (a.seed) s += " --seed " + std::to_string(*a.seed);
   if (a.threads > 0) s += " --threads " + std::to_string(a.threads);
+  if (a.record != EvalArgs{}.record) s += " --record " + std::to_string(a.record);
+  if (!a.plots) s += " --no-plots";
   s += " --out " + a.out;
   return s;
 }

@@ -69,6 +69,34 @@ TEST(BulletWorld, GyroscopicTermFollowsEulersEquations) {
   }
 }
 
+// a constant torque about a principal axis, from rest: ω(t) = J⁻¹ τ t (no gyroscopic term
+// while ω stays on the axis); a torque of half the size gives half the rate
+TEST(BulletWorld, AppliedTorqueFromRestGivesLinearRate) {
+  for (int axis = 0; axis < 3; ++axis) {
+    BulletWorld world(kG);
+    const int b = world.add_body(kMass, kJ);
+    world.set_state(b, Eigen::Vector3d(0, 0, 100), Eigen::Vector3d::Zero(),
+                    Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero());
+    float tau[3] = {0, 0, 0};
+    tau[axis] = 2e-3f;  // N·m: 4 rad/s² about x
+    const float up[3] = {0, 0, static_cast<float>(kMass * kG)};
+    for (int k = 1; k <= 200; ++k) {
+      world.apply(b, up, tau);
+      world.step(kDt);
+      if (k % 50 == 0) {
+        const Body s = get(world, b);
+        const double want = 2e-3 / kJ[axis] * k * kDt;
+        EXPECT_NEAR(s.w_b[axis], want, 1e-4 * want + 1e-6) << "axis " << axis << " step " << k;
+        EXPECT_NEAR((s.w_b - s.w_b[axis] * Eigen::Vector3d::Unit(axis)).norm(), 0.0, 1e-6);
+        // the body turned through ½ (τ/J) t (t + dt) about that axis: Bullet's semi-implicit
+        // Euler turns by the already updated rate (½ (τ/J) t² in continuous time)
+        const double t = k * kDt, angle = 0.5 * 2e-3 / kJ[axis] * t * (t + kDt);
+        EXPECT_NEAR(s.q.angularDistance(Eigen::Quaterniond::Identity()), angle, 2e-3 * angle + 1e-6);
+      }
+    }
+  }
+}
+
 TEST(BulletWorld, FreeFallMatchesClosedForm) {
   BulletWorld world(kG);
   const int b = world.add_body(kMass, kJ);

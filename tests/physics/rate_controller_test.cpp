@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "physics/batch_sim.h"
 
 namespace gear::physics {
@@ -76,53 +78,57 @@ StepResult step_response(QuadParams p, int axis, double step = 10.0, double seco
     r.final = w[axis];
   }
   r.overshoot = (peak - step) / step;
+  std::printf("%s axis %d: t90 %.3f s, overshoot %.3f, final %.3f, cross %.3f\n", p.name.c_str(), axis,
+              r.t90_s, r.overshoot, r.final, r.cross);
   return r;
 }
 
-// Bounds (motor lag, mixer saturation and Bullet included): roll and pitch reach 90 % within
-// 60 ms with < 25 % overshoot; yaw, with ~20x less torque authority per unit thrust
-// difference, within 80 ms with < 15 % overshoot. All settle within 1 % by 300 ms.
+// Bounds (motor lag, mixer saturation and Bullet included) at the measured nominal values
+// plus a margin, on both sides, so that a halved torque (t90 ≈ 62 ms for roll) or a
+// missing motor lag fails. Measured (gear_fpv): roll t90 36 ms, overshoot 18.3 %; pitch
+// 44 ms, 15.4 %; yaw 54 ms, 8.5 %. Crazyflie: roll/pitch 38 ms, 19.8 %; yaw 179 ms, 2.6 %.
+// All settle within 1 % by 300 ms.
 TEST(RateController, RollStepResponse) {
   const StepResult r = step_response(gear_fpv(), 0);
-  EXPECT_GT(r.t90_s, 0.0);
-  EXPECT_LE(r.t90_s, 0.060);
-  EXPECT_LT(r.overshoot, 0.25);
+  EXPECT_GE(r.t90_s, 0.031);
+  EXPECT_LE(r.t90_s, 0.041);
+  EXPECT_LT(r.overshoot, 0.21);
   EXPECT_NEAR(r.final, 10.0, 0.1);
   EXPECT_LT(r.cross, 0.5);
 }
 
 TEST(RateController, PitchStepResponse) {
   const StepResult r = step_response(gear_fpv(), 1);
-  EXPECT_GT(r.t90_s, 0.0);
-  EXPECT_LE(r.t90_s, 0.060);
-  EXPECT_LT(r.overshoot, 0.25);
+  EXPECT_GE(r.t90_s, 0.038);
+  EXPECT_LE(r.t90_s, 0.050);
+  EXPECT_LT(r.overshoot, 0.18);
   EXPECT_NEAR(r.final, 10.0, 0.1);
   EXPECT_LT(r.cross, 0.5);
 }
 
 TEST(RateController, YawStepResponse) {
   const StepResult r = step_response(gear_fpv(), 2);
-  EXPECT_GT(r.t90_s, 0.0);
-  EXPECT_LE(r.t90_s, 0.080);
-  EXPECT_LT(r.overshoot, 0.15);
+  EXPECT_GE(r.t90_s, 0.047);
+  EXPECT_LE(r.t90_s, 0.062);
+  EXPECT_LT(r.overshoot, 0.10);
   EXPECT_NEAR(r.final, 10.0, 0.1);
   EXPECT_LT(r.cross, 0.5);
 }
 
 TEST(RateController, CrazyflieStepResponses) {
   const StepResult roll = step_response(crazyflie(), 0);
-  EXPECT_GT(roll.t90_s, 0.0);
-  EXPECT_LE(roll.t90_s, 0.060);
-  EXPECT_LT(roll.overshoot, 0.25);
+  EXPECT_GE(roll.t90_s, 0.033);
+  EXPECT_LE(roll.t90_s, 0.044);
+  EXPECT_LT(roll.overshoot, 0.23);
   const StepResult pitch = step_response(crazyflie(), 1);
-  EXPECT_GT(pitch.t90_s, 0.0);
-  EXPECT_LE(pitch.t90_s, 0.060);
-  EXPECT_LT(pitch.overshoot, 0.25);
+  EXPECT_GE(pitch.t90_s, 0.033);
+  EXPECT_LE(pitch.t90_s, 0.044);
+  EXPECT_LT(pitch.overshoot, 0.23);
   // yaw is authority-bound on this airframe: 4 x 0.006 m x 0.081 N at hover / 2.93e-5 kg·m²
   // = 66 rad/s², so 9 rad/s needs >= 136 ms; allow that plus the lag and ramp-down
   const StepResult yaw = step_response(crazyflie(), 2, 10.0, 0.5);
   EXPECT_GT(yaw.t90_s, 0.136);
-  EXPECT_LE(yaw.t90_s, 0.200);
+  EXPECT_LE(yaw.t90_s, 0.195);
   EXPECT_LT(yaw.overshoot, 0.15);
   EXPECT_NEAR(yaw.final, 10.0, 0.1);
 }
