@@ -1,9 +1,58 @@
 // JSON input limits (harness/json_limits.h).
 #include "harness/json_limits.h"
 
+#include <set>
+#include <vector>
+
 namespace gear::harness {
 
-std::optional<std::string> json_depth_error(const std::string& text) {
+namespace {
+
+// the first key an object repeats, with the dotted path of that object
+std::optional<std::string> duplicate_key(const std::string& text) {
+  using nlohmann::json;
+  struct Level {
+    bool object;
+    std::set<std::string> keys;
+    std::string path;  // "a.b[]" style
+  };
+  std::vector<Level> open;
+  std::string key;  // the last key read: names the value that follows it
+  std::optional<std::string> found;
+  json::parser_callback_t cb = [&](int, json::parse_event_t ev, json& parsed) {
+    if (found) return false;
+    switch (ev) {
+      case json::parse_event_t::object_start:
+      case json::parse_event_t::array_start: {
+        std::string path;
+        if (!open.empty())
+          path = open.back().object ? (open.back().path.empty() ? key : open.back().path + "." + key)
+                                    : open.back().path + "[]";
+        open.push_back({ev == json::parse_event_t::object_start, {}, path});
+        break;
+      }
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        if (!open.empty()) open.pop_back();
+        break;
+      case json::parse_event_t::key:
+        key = parsed.get<std::string>();
+        if (!open.empty() && !open.back().keys.insert(key).second) {
+          found = "duplicate key '" + key + "'";
+          if (!open.back().path.empty()) *found += " (in '" + open.back().path + "')";
+        }
+        break;
+      default: break;
+    }
+    return true;
+  };
+  (void)json::parse(text, cb, /*allow_exceptions=*/false);
+  return found;
+}
+
+}  // namespace
+
+std::optional<std::string> json_input_error(const std::string& text) {
   int depth = 0;
   bool in_string = false, escaped = false;
   for (std::size_t i = 0; i < text.size(); ++i) {
@@ -23,7 +72,7 @@ std::optional<std::string> json_depth_error(const std::string& text) {
       --depth;
     }
   }
-  return std::nullopt;
+  return duplicate_key(text);  // recursion is safe now: depth ≤ kMaxJsonDepth
 }
 
 std::string json_excerpt(const nlohmann::json& v, std::size_t max_chars) {

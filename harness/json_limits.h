@@ -1,7 +1,7 @@
 // Limits on the JSON files gear reads (scenarios, sequences, configs, recipes, campaigns,
 // baselines, the paper table). nlohmann parses, dumps and destroys values recursively, so
 // a 200 KB file of '[' would overflow the stack: the nesting depth is checked on the text
-// before parsing. Messages quote values through json_excerpt, which stays short however
+// before parsing, and so are duplicate keys. Messages quote values through json_excerpt, which stays short however
 // large the value (a 100 MB array is "a list of N values", not 100 MB of text).
 #pragma once
 #include <cstddef>
@@ -13,9 +13,12 @@ namespace gear::harness {
 
 inline constexpr int kMaxJsonDepth = 64;
 
-// "nesting deeper than 64 at byte B" when the text's arrays/objects nest deeper than
-// kMaxJsonDepth (brackets inside strings do not count); nullopt otherwise
-std::optional<std::string> json_depth_error(const std::string& text);
+// why the text is refused before its values are read, nullopt if it is not:
+// "nesting deeper than 64 levels at byte B" when arrays/objects nest deeper than
+// kMaxJsonDepth (brackets inside strings do not count), or "duplicate key 'K' (in
+// 'PATH')" when an object names a key twice (nlohmann would keep the last silently).
+// Text that is not valid JSON passes: the caller's parse reports it.
+std::optional<std::string> json_input_error(const std::string& text);
 
 // at most about max_chars characters of the value, for error messages
 std::string json_excerpt(const nlohmann::json& v, std::size_t max_chars = 80);

@@ -151,7 +151,7 @@ ScalarLimits scalar_limits(Task t) {
 Scenario parse_scenario(const std::string& text, const std::string& path) {
   const Reader rd(path);
   json j;
-  if (const auto deep = json_depth_error(text)) throw ScenarioError(path + ": not accepted: " + *deep);
+  if (const auto deep = json_input_error(text)) throw ScenarioError(path + ": not accepted: " + *deep);
   try {
     j = json::parse(text);
   } catch (const json::exception& e) {

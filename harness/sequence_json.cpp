@@ -244,7 +244,7 @@ SequenceStep read_step(const Reader& rd, const json& j, int index) {
 Sequence parse_sequence(const std::string& text, const std::string& path) {
   const Reader rd(path);
   json j;
-  if (const auto deep = json_depth_error(text)) throw SequenceError(path + ": not accepted: " + *deep);
+  if (const auto deep = json_input_error(text)) throw SequenceError(path + ": not accepted: " + *deep);
   try {
     j = json::parse(text);
   } catch (const json::exception& e) {

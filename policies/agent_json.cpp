@@ -213,7 +213,12 @@ std::unique_ptr<Agent> load_agent(const std::string& path) {
     std::memcpy(a->adam().m().data(), data + n * sizeof(float), n * sizeof(float));
     std::memcpy(a->adam().v().data(), data + 2 * n * sizeof(float), n * sizeof(float));
     if (!a->theta().allFinite()) fail(path, "parameters contain non-finite values");
-    a->adam().set_steps(h.at("adam").at("step").get<std::int64_t>());
+    if (!a->adam().m().allFinite() || !a->adam().v().allFinite())
+      fail(path, "Adam moments contain non-finite values");
+    if ((a->adam().v().array() < 0).any()) fail(path, "Adam second moment has negative entries");
+    const auto step = h.at("adam").at("step").get<std::int64_t>();
+    if (step < 0) fail(path, "field 'adam.step' is " + std::to_string(step) + ", expected >= 0");
+    a->adam().set_steps(step);
     const auto load_norm = [&](const char* key, Normalizer& norm) {
       const auto& j = h.at("normalizer").at(key);
       const auto mean = j.at("mean").get<std::vector<double>>();

@@ -62,7 +62,7 @@ Campaign load_campaign(const std::string& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   json j;
-  if (const auto deep = harness::json_depth_error(ss.str())) throw CampaignError(path + ": not accepted: " + *deep);
+  if (const auto deep = harness::json_input_error(ss.str())) throw CampaignError(path + ": not accepted: " + *deep);
   try {
     j = json::parse(ss.str());
   } catch (const json::exception& e) {

@@ -266,7 +266,7 @@ const char* schedule_name(LrSchedule s) {
 TrainConfig train_config_from_json_text(const std::string& text, const std::string& source,
                                         const std::string& key_prefix) {
   json j;
-  if (const auto deep = harness::json_depth_error(text)) throw TrainConfigError(source + ": not accepted: " + *deep);
+  if (const auto deep = harness::json_input_error(text)) throw TrainConfigError(source + ": not accepted: " + *deep);
   try {
     j = json::parse(text);
   } catch (const json::exception& e) {

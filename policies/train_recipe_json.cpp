@@ -30,7 +30,7 @@ void reject_nulls(const json& j, const std::string& path, const std::string& sou
 
 TrainRecipe train_recipe_from_json_text(const std::string& text, const std::string& source) {
   json j;
-  if (const auto deep = harness::json_depth_error(text)) throw TrainConfigError(source + ": not accepted: " + *deep);
+  if (const auto deep = harness::json_input_error(text)) throw TrainConfigError(source + ": not accepted: " + *deep);
   try {
     j = json::parse(text);
   } catch (const json::exception& e) {

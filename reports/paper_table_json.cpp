@@ -24,7 +24,7 @@ PaperTable load_paper_table(const std::string& path) {
   if (!in) throw std::runtime_error(path + ": cannot open the paper table");
   std::ostringstream text;
   text << in.rdbuf();
-  if (const auto deep = harness::json_depth_error(text.str()))
+  if (const auto deep = harness::json_input_error(text.str()))
     throw std::runtime_error(path + ": not accepted: " + *deep);
   json j;
   try {

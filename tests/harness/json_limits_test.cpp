@@ -10,14 +10,28 @@ namespace gear::harness {
 namespace {
 
 TEST(JsonLimits, DepthIsBoundedBeforeParsing) {
-  EXPECT_FALSE(json_depth_error(std::string(kMaxJsonDepth, '[') + std::string(kMaxJsonDepth, ']')));
-  const auto deep = json_depth_error(std::string(100000, '['));
+  EXPECT_FALSE(json_input_error(std::string(kMaxJsonDepth, '[') + std::string(kMaxJsonDepth, ']')));
+  const auto deep = json_input_error(std::string(100000, '['));
   ASSERT_TRUE(deep);
   EXPECT_NE(deep->find("nesting deeper than 64 levels at byte 64"), std::string::npos) << *deep;
-  EXPECT_TRUE(json_depth_error("{\"a\": " + std::string(65, '{')));
+  EXPECT_TRUE(json_input_error("{\"a\": " + std::string(65, '{')));
   // brackets inside strings, escaped quotes included, are text
-  EXPECT_FALSE(json_depth_error("{\"k\": \"" + std::string(1000, '[') + "\\\"" + std::string(1000, '{') + "\"}"));
-  EXPECT_FALSE(json_depth_error(R"({"a": [1, 2, {"b": "]]]"}]})"));
+  EXPECT_FALSE(json_input_error("{\"k\": \"" + std::string(1000, '[') + "\\\"" + std::string(1000, '{') + "\"}"));
+  EXPECT_FALSE(json_input_error(R"({"a": [1, 2, {"b": "]]]"}]})"));
+}
+
+// nlohmann keeps the last of two equal keys; gear refuses them, naming key and object
+TEST(JsonLimits, DuplicateKeysAreRefused) {
+  EXPECT_EQ(json_input_error(R"({"a": 1, "b": {"c": [1, 2]}})"), std::nullopt);
+  EXPECT_EQ(json_input_error(R"({"episodes": 5, "episodes": 6})").value_or(""), "duplicate key 'episodes'");
+  EXPECT_EQ(json_input_error(R"({"physics": {"scale": {"mass": 1, "mass": 2}}})").value_or(""),
+            "duplicate key 'mass' (in 'physics.scale')");
+  EXPECT_EQ(json_input_error(R"({"stages": [{"name": "a"}, {"name": "b", "name": "c"}]})").value_or(""),
+            "duplicate key 'name' (in 'stages[]')");
+  // the same key in sibling objects is fine
+  EXPECT_EQ(json_input_error(R"([{"k": 1}, {"k": 2}])"), std::nullopt);
+  // invalid JSON is left to the caller's parse
+  EXPECT_EQ(json_input_error(R"({"a": )"), std::nullopt);
 }
 
 TEST(JsonLimits, ExcerptsStayShort) {

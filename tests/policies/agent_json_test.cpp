@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstring>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -186,6 +188,34 @@ TEST(AgentJson, RefusesOtherVariantVersionCorruptionAndTruncation) {
   resign(forged);
   write(path, forged);
   expect_refused(path, "hidden 2000000000");
+  // non-finite Adam state, or a negative Adam step, with valid checksums
+  {
+    std::uint64_t hl = 0;
+    for (int i = 0; i < 8; ++i) hl |= std::uint64_t(static_cast<unsigned char>(good[h0 - 8 + i])) << (8 * i);
+    const std::size_t n = (good.size() - h0 - hl - 8) / (3 * sizeof(float));
+    std::string nan_m = good;
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    std::memcpy(&nan_m[h0 + hl + n * sizeof(float) + 4], &nan, sizeof nan);
+    resign(nan_m);
+    write(path, nan_m);
+    expect_refused(path, "Adam moments contain non-finite values");
+    std::string neg_v = good;
+    const float minus = -1.0f;
+    std::memcpy(&neg_v[h0 + hl + 2 * n * sizeof(float) + 8], &minus, sizeof minus);
+    resign(neg_v);
+    write(path, neg_v);
+    expect_refused(path, "Adam second moment has negative entries");
+    std::string neg_step = good;
+    const auto st = neg_step.find("\"step\":1");
+    ASSERT_NE(st, std::string::npos);
+    neg_step.replace(st, 8, "\"step\":-");  // "step":1 → "step":-1 (same length + 1)
+    neg_step.insert(st + 8, "1");
+    std::uint64_t hn = hl + 1;
+    for (int i = 0; i < 8; ++i) neg_step[h0 - 8 + i] = static_cast<char>((hn >> (8 * i)) & 0xff);
+    resign(neg_step);
+    write(path, neg_step);
+    expect_refused(path, "field 'adam.step' is -1");
+  }
   std::remove(path.c_str());
   expect_refused(path, "cannot open");
 }
