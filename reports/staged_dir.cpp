@@ -52,9 +52,17 @@ void check_replaceable(const std::string& dir, const std::string& marker, const 
       throw std::runtime_error(dir + ": --out is the working directory or a folder above it (give a folder of its own)");
   }
   // a parent that is a file, or a path that cannot be created, fails now, not after the run
-  for (fs::path up = p.parent_path(); !up.empty(); up = up.parent_path()) {
+  for (fs::path up = p.parent_path().empty() ? fs::path(".") : p.parent_path(); !up.empty();
+       up = up.parent_path()) {
     if (fs::exists(up, ec)) {
       if (!fs::is_directory(up, ec)) throw std::runtime_error(dir + ": --out: " + up.string() + " is not a directory");
+      // the staging folder will be made here (or below): try it now (/proc, a read-only
+      // mount, no permission)
+      const fs::path probe = up / (".gear-probe-" + std::to_string(::getpid()));
+      if (!fs::create_directory(probe, ec) || ec)
+        throw std::runtime_error(dir + ": --out: cannot create folders in " + up.string() +
+                                 (ec ? " (" + ec.message() + ")" : std::string()));
+      fs::remove(probe, ec);
       break;
     }
     if (up == up.parent_path()) break;

@@ -125,8 +125,13 @@ TEST_F(Eval, RefusesBadOutputsAndTablesBeforeRunning) {
   EXPECT_EQ(table.rc, 1);
   EXPECT_NE(table.err.find("nope.json"), std::string::npos) << table.err;
   EXPECT_FALSE(fs::exists(tmp / "o"));
+  // a place where no folder can be made (the staging folder would fail after the run)
+  const GearRun proc = gear(run + "--out /proc/gear-eval-test");
+  EXPECT_EQ(proc.rc, 1);
+  EXPECT_NE(proc.err.find("cannot create folders in /proc"), std::string::npos) << proc.err;
   // none of them ran the 4096 episodes
-  for (const GearRun* r : {&dot, &under, &table}) EXPECT_EQ(r->out.find("env steps"), std::string::npos) << r->out;
+  for (const GearRun* r : {&dot, &under, &table, &proc})
+    EXPECT_EQ(r->out.find("env steps"), std::string::npos) << r->out;
 }
 
 // networks, an episode count that splits unevenly, thread counts that cut the batch at odd
