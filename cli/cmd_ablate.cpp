@@ -328,7 +328,7 @@ void add_ablate(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   eval->add_option("--threads", e->threads, "worker threads (default 0 = all cores)")->check(CLI::Range(0, 256));
   eval->add_option("--paper-table", e->paper_table, "the paper's Table I JSON (default: searched)");
-  eval->add_flag("!--no-plots", e->plots, "skip the PNG figures");
+  eval->add_flag_callback("--no-plots", [e] { e->plots = false; }, "skip the PNG figures");
   eval->callback([e] { run_ablate_eval(*e); });
 }
 

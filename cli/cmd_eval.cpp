@@ -291,7 +291,7 @@ void add_common(CLI::App* cmd, EvalArgs& a) {
                   "the paper's Table I JSON (default: ../shared/paper/table1.json, else "
                   "reports/paper_table1.json)");
   cmd->add_option("--record", a.record, "episodes per scenario that keep a trajectory (plots)");
-  cmd->add_flag("!--no-plots", a.plots, "skip the PNG figures");
+  cmd->add_flag_callback("--no-plots", [&a] { a.plots = false; }, "skip the PNG figures");
 }
 
 // --- gear check ---
@@ -407,7 +407,7 @@ void run_check(EvalArgs a, const CheckArgs& c) {
 void add_eval(CLI::App& app) {
   auto args = std::make_shared<EvalArgs>();
   auto* cmd = app.add_subcommand(
-      "eval", "evaluate policies on scenarios; writes results.json/.csv, summary.md, plots");
+      "eval", "evaluate policies on scenarios; writes results.json/.csv, episodes.csv, summary.md, plots");
   cmd->add_option("--policy", args->policies,
                   "'geometric', a saved agent file, or c:FILE.so (an actor from gear export "
                   "--format c, compiled as a shared object); repeat for one row per policy")

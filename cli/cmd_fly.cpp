@@ -272,7 +272,7 @@ void add_fly(CLI::App& app) {
       ->check(CLI::ExistingFile);
   cmd->add_flag("--manual-stdin", args->manual_stdin,
                 "manual triggers from Enter on stdin (one repetition, real time)");
-  cmd->add_flag("!--no-plots", args->plots, "skip the PNG figures");
+  cmd->add_flag_callback("--no-plots", [args] { args->plots = false; }, "skip the PNG figures");
   cmd->add_option("--out", args->out, "output directory")->required();
   cmd->callback([args] { run_fly(*args); });
 }

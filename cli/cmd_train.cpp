@@ -46,7 +46,7 @@ void run_train_on_ranks(const TrainArgs& a) {
 
 void add_train(CLI::App& app) {
   auto args = std::make_shared<TrainArgs>();
-  auto* cmd = app.add_subcommand("train", "PPO training of one variant (SPEC §7) into --out DIR");
+  auto* cmd = app.add_subcommand("train", "PPO training of one variant into --out DIR");
   cmd->add_option("--variant", args->variant, "variant name (gear variants)");
   cmd->add_option("--tasks", args->tasks, "comma-separated subset of hover,flip,roll,rotate (default: all)");
   cmd->add_option("--steps", args->steps, "total env steps (overrides total_steps)")->check(CLI::PositiveNumber);

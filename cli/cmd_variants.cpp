@@ -7,7 +7,7 @@
 
 namespace gear::cli {
 void add_variants(CLI::App& app) {
-  auto* cmd = app.add_subcommand("variants", "list the network variants (SPEC §6)");
+  auto* cmd = app.add_subcommand("variants", "list the network variants (the ten Table I rows first)");
   cmd->callback([] {
     bool extras = false;
     std::cout << "Table I variants:\n";

@@ -70,14 +70,30 @@ int main(int argc, char** argv) {
 
   try {
     check_ranks(argc, argv);
+    // "gear nosuch": name it (CLI11 would only say that a subcommand is required)
+    if (argc > 1 && argv[1][0] != '-') {
+      std::string names;
+      bool known = false;
+      for (const auto* sub : app.get_subcommands({})) {
+        known = known || sub->get_name() == argv[1];
+        names += (names.empty() ? "" : ", ") + sub->get_name();
+      }
+      if (!known) fail(std::string("unknown subcommand '") + argv[1] + "' (one of: " + names + ")", 2);
+    }
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {
     const int rc = app.exit(e);  // --help, --version: CLI11 prints them, exit 0
     gear::comm::finalize();
     return rc;
   } catch (const CLI::ParseError& e) {
-    // a usage error: one line in the house format, exit 2 (runtime errors exit 1)
-    fail(std::string(e.what()) + " (gear --help, or gear SUBCOMMAND --help)", 2);
+    // a usage error: one line in the house format, exit 2 (runtime errors exit 1). CLI11
+    // checks required options before unknown ones: name the unknown one first
+    std::string what = e.what();
+    if (const auto extra = app.remaining(true); !extra.empty()) {
+      what = "unknown option or argument";
+      for (const auto& x : extra) what += " '" + x + "'";
+    }
+    fail(what + " (gear --help, or gear SUBCOMMAND --help)", 2);
   } catch (const std::exception& e) {
     fail(e.what(), 1);
   }

@@ -27,6 +27,30 @@ TEST_F(Main, UsageErrorsExitTwoWithOneLine) {
   EXPECT_FALSE(fs::exists(kSrc + "/x"));
 }
 
+// the message names what is wrong: the unknown subcommand (with the choices), the unknown
+// flag even when a required one is missing too
+TEST_F(Main, UsageErrorsNameTheCulprit) {
+  const GearRun sub = gear("nosuch");
+  EXPECT_EQ(sub.rc, 2);
+  EXPECT_NE(sub.err.find("unknown subcommand 'nosuch' (one of: bench, eval"), std::string::npos) << sub.err;
+  const GearRun flag = gear("eval --bogus");
+  EXPECT_EQ(flag.rc, 2);
+  EXPECT_NE(flag.err.find("unknown option or argument '--bogus'"), std::string::npos) << flag.err;
+  EXPECT_EQ(flag.err.find("--policy"), std::string::npos) << flag.err;
+}
+
+// --help shows defaults readably and cites nothing outside the repository
+TEST_F(Main, HelpIsReadable) {
+  for (const char* c : {"", "eval", "check", "train", "fly", "render", "ablate eval", "ablate train", "export",
+                        "variants", "curves", "quality", "bench physics"}) {
+    const GearRun r = gear(std::string(c) + " --help");
+    EXPECT_EQ(r.rc, 0) << c;
+    EXPECT_EQ(r.out.find("{false}"), std::string::npos) << c << "\n" << r.out;
+    EXPECT_EQ(r.out.find("{true}"), std::string::npos) << c << "\n" << r.out;
+    EXPECT_EQ(r.out.find("SPEC"), std::string::npos) << c << "\n" << r.out;
+  }
+}
+
 TEST_F(Main, HelpAndVersionExitZeroRuntimeErrorsOne) {
   EXPECT_EQ(gear("--help").rc, 0);
   EXPECT_EQ(gear("--version").rc, 0);
