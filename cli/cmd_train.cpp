@@ -2,11 +2,14 @@
 // staged recipe into a run directory (layout and resume: cli/train_run.h); --init starts a
 // one-stage run from a trained policy instead of fresh weights (fine-tuning, recorded in
 // config.json). Under mpirun -np K, one run trained data-parallel over the ranks
-// (docs/scaling.md). Also gear curves: the training-curve PNGs of one or more train_log.csv files.
+// (docs/scaling.md). Also gear curves: the training-curve PNGs of one or more train_log.csv
+// files (seeds of one variant and one recipe).
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
 #include <vector>
@@ -14,9 +17,51 @@
 #include "cli/commands.h"
 #include "cli/train_run.h"
 #include "comm/comm.h"
+#include "harness/sha256.h"
 #include "reports/training_curves.h"
 
 namespace gear::cli {
+
+namespace {
+
+// gear curves averages seeds of one experiment: several logs must come from run folders
+// (config.json beside each) of one variant and one recipe (the config file's SHA-256, or
+// the same resolved config when there was no file)
+void check_same_run(const std::vector<std::string>& logs) {
+  if (logs.size() < 2) return;
+  std::string first_id, first_log;
+  for (const auto& log : logs) {
+    const auto cfg = std::filesystem::path(log).parent_path() / "config.json";
+    std::ifstream in(cfg);
+    if (!in)
+      throw std::runtime_error(log + ": no config.json beside it: cannot tell its variant and recipe "
+                               "(gear curves averages seeds of one variant and one recipe)");
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(cfg.string() + ": not valid JSON: " + e.what());
+    }
+    std::string id = j.value("variant", std::string("?")) + " with ";
+    if (j.contains("config_sha256") && j["config_sha256"].is_string()) {
+      id += "recipe " + j.value("config_file", std::string()) + " (sha256 " +
+            j["config_sha256"].get<std::string>().substr(0, 12) + ")";
+    } else {
+      nlohmann::json c = j.value("train_config", nlohmann::json::object());
+      c.erase("seed");
+      id += "config " + harness::sha256_hex(c.dump()).substr(0, 12);
+    }
+    if (first_id.empty()) {
+      first_id = id;
+      first_log = log;
+    } else if (id != first_id) {
+      throw std::runtime_error(log + " is " + id + ", " + first_log + " is " + first_id +
+                               ": gear curves averages seeds of one variant and one recipe");
+    }
+  }
+}
+
+}  // namespace
 namespace {
 
 namespace fs = std::filesystem;
@@ -67,6 +112,7 @@ void add_train(CLI::App& app) {
   curves->add_option("--log", cargs->first, "train_log.csv (repeat for seeds)")->required()->check(CLI::ExistingFile);
   curves->add_option("--out", cargs->second, "output directory")->required();
   curves->callback([cargs] {
+    check_same_run(cargs->first);
     const auto pngs = reports::write_training_curves(cargs->first, cargs->second, "");
     for (const auto& p : pngs) std::cout << p << "\n";
   });

@@ -90,4 +90,24 @@ TEST_F(TrainInit, RefusesAnotherVariantOrOtherSizes) {
   EXPECT_NE(with_resume.err.find("excludes"), std::string::npos) << with_resume.err;
 }
 
+// gear curves averages seeds of one experiment: logs of two variants (or two recipes) are
+// refused with both named; seeds of one variant and recipe are fine
+TEST_F(GearCli, CurvesRefuseLogsOfDifferentVariants) {
+  const GearRun mixed = gear("curves --log policies/mlp-film/seed1/train_log.csv --log "
+                             "policies/mlp-backbone/seed1/train_log.csv --out '" + (tmp / "c").string() + "'");
+  EXPECT_EQ(mixed.rc, 1);
+  EXPECT_NE(mixed.err.find("is mlp-backbone with recipe"), std::string::npos) << mixed.err;
+  EXPECT_NE(mixed.err.find("is mlp-film with recipe"), std::string::npos) << mixed.err;
+  EXPECT_FALSE(fs::exists(tmp / "c"));
+  fs::create_directories(tmp / "bare");
+  fs::copy_file(kSrc + "/policies/mlp-film/seed1/train_log.csv", tmp / "bare" / "train_log.csv");
+  const GearRun bare = gear("curves --log '" + (tmp / "bare" / "train_log.csv").string() +
+                            "' --log policies/mlp-film/seed1/train_log.csv --out '" + (tmp / "c").string() + "'");
+  EXPECT_EQ(bare.rc, 1);
+  EXPECT_NE(bare.err.find("no config.json beside it"), std::string::npos) << bare.err;
+  const GearRun seeds = gear("curves --log policies/emlp-multihead-film/seed1/train_log.csv --log "
+                             "policies/emlp-multihead-film/seed2/train_log.csv --out '" + (tmp / "c").string() + "'");
+  EXPECT_EQ(seeds.rc, 0) << seeds.err;
+}
+
 }  // namespace
