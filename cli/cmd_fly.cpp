@@ -1,6 +1,7 @@
 // gear fly: fly a maneuver sequence (scenarios/sequences/*.json) with the geometric
 // controller or a trained policy, N repetitions, and write into --out:
-//   trajectory.csv        flight log of repetition 0 (harness/sequence_log.h columns)
+//   trajectory.csv        flight logs of the recorded repetitions (--record, default 10;
+//                         harness/sequence_log.h columns, `repetition` tells them apart)
 //   outcome.json          per-repetition and per-step outcomes, overall success rate
 //                         with its 95 % Wilson interval, inputs and their hashes
 //   fly_projections.png, fly_timeseries.png   (reports/fly_plots.h)
@@ -208,7 +209,10 @@ void run_fly(const FlyArgs& a) {
   reports::write_staged(a.out, [&](const fs::path& dir) {
     {
       std::ofstream f(dir / "trajectory.csv");
-      harness::write_flight_csv(f, res.episodes.front().log);
+      std::vector<std::vector<harness::FlightSample>> logs;  // every recorded repetition
+      for (const auto& e : res.episodes)
+        if (!e.log.empty()) logs.push_back(e.log);
+      harness::write_flight_csv(f, logs);
       if (!f) throw std::runtime_error("cannot write " + (dir / "trajectory.csv").string());
     }
     {

@@ -24,7 +24,7 @@ namespace fs = std::filesystem;
 struct RenderArgs {
   std::string trajectory, out, size = "1280x720";
   double fps = 50, trail_s = 3.0;
-  int strip = 6;
+  int strip = 6, repetition = 0;
   bool no_frames = false, no_video = false;
 };
 
@@ -43,7 +43,7 @@ void run_render(const RenderArgs& a) {
   o.write_video = !a.no_video;
 
   reports::check_replaceable(a.out, "render.json", "an earlier gear render output");
-  const auto samples = harness::read_flight_csv(a.trajectory);
+  const auto samples = harness::read_flight_csv(a.trajectory, a.repetition);
   // rendered into a stage, which then replaces --out (reports/staged_dir.h); the summary's
   // paths are made to name the final directory
   reports::RenderSummary s;
@@ -54,6 +54,7 @@ void run_render(const RenderArgs& a) {
     for (std::string* p : {&s.video_path, &s.frames_dir, &s.strip_path})
       if (!p->empty()) *p = (final_dir / fs::path(*p).lexically_relative(stage)).string();
     j = {{"trajectory", a.trajectory},
+         {"repetition", a.repetition},
          {"frames", s.frames},
          {"flight_s", s.flight_s},
          {"fps", o.fps},
@@ -86,6 +87,9 @@ void add_render(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", args->out, "output directory")->required();
+  cmd->add_option("--repetition", args->repetition, "which recorded repetition of the flight log")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--fps", args->fps, "frames per second of flight time")->capture_default_str();
   cmd->add_option("--size", args->size, "frame size WIDTHxHEIGHT (even)")->capture_default_str();
   cmd->add_option("--trail", args->trail_s, "trail fade time (s)")->capture_default_str();

@@ -12,7 +12,8 @@ namespace {
 
 const char* const kColumns[] = {"t",  "px", "py",   "pz",   "vx",     "vy",     "vz",     "qw",
                                 "qx", "qy", "qz",   "wx",   "wy",     "wz",     "f1",     "f2",
-                                "f3", "f4", "step", "task", "scalar", "px_des", "py_des", "pz_des"};
+                                "f3", "f4", "step", "task", "scalar", "px_des", "py_des", "pz_des",
+                                "repetition"};
 const char* const kRequired[] = {"t",  "px", "py", "pz", "qw", "qx",  "qy",
                                  "qz", "f1", "f2", "f3", "f4", "step"};
 
@@ -28,6 +29,10 @@ std::vector<std::string> split(const std::string& line) {
 }  // namespace
 
 void write_flight_csv(std::ostream& out, const std::vector<FlightSample>& samples) {
+  write_flight_csv(out, std::vector<std::vector<FlightSample>>{samples});
+}
+
+void write_flight_csv(std::ostream& out, const std::vector<std::vector<FlightSample>>& logs) {
   for (std::size_t i = 0; i < std::size(kColumns); ++i) out << (i ? "," : "") << kColumns[i];
   out << "\n";
   char buf[64];
@@ -36,7 +41,8 @@ void write_flight_csv(std::ostream& out, const std::vector<FlightSample>& sample
     auto r = std::to_chars(buf, buf + sizeof buf, v);
     out.write(buf, r.ptr - buf);
   };
-  for (const auto& s : samples) {
+  for (std::size_t r = 0; r < logs.size(); ++r)
+  for (const auto& s : logs[r]) {
     num(s.t_s);
     for (int k = 0; k < 3; ++k) out << ',', num(s.p_w[k]);
     for (int k = 0; k < 3; ++k) out << ',', num(s.v_w[k]);
@@ -49,11 +55,11 @@ void write_flight_csv(std::ostream& out, const std::vector<FlightSample>& sample
     out << ',' << s.step << ',' << to_string(s.cmd.task) << ',';
     num(s.cmd.scalar);
     for (int k = 0; k < 3; ++k) out << ',', num(s.p_des_w[k]);
-    out << "\n";
+    out << ',' << r << "\n";
   }
 }
 
-std::vector<FlightSample> read_flight_csv(const std::string& path) {
+std::vector<FlightSample> read_flight_csv(const std::string& path, int repetition) {
   std::ifstream in(path);
   if (!in) throw FlightLogError(path + ": cannot open the flight log");
   std::string line;
@@ -72,6 +78,7 @@ std::vector<FlightSample> read_flight_csv(const std::string& path) {
   const auto has = [&](const char* name) { return col.count(name) > 0; };
 
   std::vector<FlightSample> out;
+  std::map<int, int> held;  // repetition -> rows
   int line_no = 1;
   while (std::getline(in, line)) {
     ++line_no;
@@ -92,6 +99,16 @@ std::vector<FlightSample> read_flight_csv(const std::string& path) {
         throw FlightLogError(where(name) + ": '" + c + "' is not a finite number");
       return v;
     };
+    if (has("repetition")) {
+      const double r = number("repetition");
+      if (r < 0 || r != std::floor(r) || r > 1e9)
+        throw FlightLogError(where("repetition") + ": '" + cells[col.at("repetition")] +
+                             "' (expected a repetition index ≥ 0)");
+      ++held[int(r)];
+      if (int(r) != repetition) continue;
+    } else {
+      ++held[0];
+    }
     FlightSample s;
     s.t_s = number("t");
     s.p_w = {number("px"), number("py"), number("pz")};
@@ -123,7 +140,12 @@ std::vector<FlightSample> read_flight_csv(const std::string& path) {
       throw FlightLogError(where("t") + ": time " + cells[col.at("t")] + " does not increase");
     out.push_back(s);
   }
-  if (out.empty()) throw FlightLogError(path + ": no samples after the header");
+  if (held.empty()) throw FlightLogError(path + ": no samples after the header");
+  if (out.empty()) {
+    std::string list;
+    for (const auto& [r, n] : held) list += (list.empty() ? "" : ", ") + std::to_string(r);
+    throw FlightLogError(path + ": no repetition " + std::to_string(repetition) + " (it holds " + list + ")");
+  }
   return out;
 }
 

@@ -1,9 +1,10 @@
 // The flight log of a maneuver sequence: one row per policy step, written by `gear fly`
 // as CSV and read back by `gear render` and the fly plots. Columns (header line first):
 //   t, px, py, pz, vx, vy, vz, qw, qx, qy, qz, wx, wy, wz, f1, f2, f3, f4, step, task,
-//   scalar, px_des, py_des, pz_des
+//   scalar, px_des, py_des, pz_des, repetition
 // (SI units, world frame for p/v, body frame for ω, q = body-to-world, f = motor thrusts
-// in N, step = index of the active sequence step, task = its name).
+// in N, step = index of the active sequence step, task = its name, repetition = which
+// flight of `gear fly --episodes N`: the recorded ones follow each other, t restarting).
 #pragma once
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -32,9 +33,13 @@ struct FlightLogError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// one flight (repetition 0), or several (logs[r] is repetition r)
 void write_flight_csv(std::ostream& out, const std::vector<FlightSample>& samples);
-// strict reader: t, px..pz, qw..qz, f1..f4 and step are required, the rest optional;
-// a bad cell throws FlightLogError naming file, line and column; t must increase
-std::vector<FlightSample> read_flight_csv(const std::string& path);
+void write_flight_csv(std::ostream& out, const std::vector<std::vector<FlightSample>>& logs);
+// strict reader of one repetition (a file without the column is repetition 0):
+// t, px..pz, qw..qz, f1..f4 and step are required, the rest optional; a bad cell throws
+// FlightLogError naming file, line and column; t must increase within the repetition;
+// a repetition the file does not hold is an error naming those it does
+std::vector<FlightSample> read_flight_csv(const std::string& path, int repetition = 0);
 
 }  // namespace gear::harness

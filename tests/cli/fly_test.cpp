@@ -3,6 +3,8 @@
 // so; --out is replaced all or nothing (no stale file of an earlier run survives), and a
 // non-empty folder that is not a fly output is refused untouched. Also gear render's
 // --out, through the same staging (cli/cmd_render.cpp).
+#include <algorithm>
+
 #include "gear_cli.h"
 
 namespace {
@@ -42,6 +44,29 @@ TEST_F(Fly, OutIsReplacedWholeAndForeignFoldersAreRefused) {
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.err.find("without render.json"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(tmp / "mine" / "notes.txt"), "keep");
+}
+
+// every recorded repetition lands in trajectory.csv, told apart by its repetition column;
+// gear render picks one (0 by default) and names the ones the file holds when asked for
+// another
+TEST_F(Fly, TrajectoryHoldsEveryRecordedRepetition) {
+  const fs::path out = tmp / "fly";
+  const GearRun r = gear("fly --policy geometric --sequence scenarios/sequences/combo.json --episodes 3 "
+                         "--randomize --record 3 --no-plots --out '" + out.string() + "'");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto rep = csv_column(out / "trajectory.csv", "repetition");
+  ASSERT_FALSE(rep.empty());
+  EXPECT_EQ(rep.front(), 0);
+  EXPECT_EQ(rep.back(), 2);
+  EXPECT_EQ(std::count(rep.begin(), rep.end(), 1.0), std::count(rep.begin(), rep.end(), 0.0));
+  const std::string render = "render --trajectory '" + (out / "trajectory.csv").string() +
+                             "' --no-video --strip 0 --fps 5 --size 64x48 --out '";
+  const GearRun two = gear(render + (tmp / "r2").string() + "' --repetition 2");
+  EXPECT_EQ(two.rc, 0) << two.err;
+  const GearRun five = gear(render + (tmp / "r5").string() + "' --repetition 5");
+  EXPECT_EQ(five.rc, 1);
+  EXPECT_NE(five.err.find("no repetition 5 (it holds 0, 1, 2)"), std::string::npos) << five.err;
+  EXPECT_FALSE(fs::exists(tmp / "r5"));
 }
 
 }  // namespace
