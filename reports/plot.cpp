@@ -49,14 +49,6 @@ double nice_step(double range, int target) {
   return 10 * mag;
 }
 
-std::string tick_text(double v, double step) {
-  int decimals = std::max(0, -static_cast<int>(std::floor(std::log10(step) + 1e-9)));
-  if (std::abs(step / std::pow(10.0, -decimals) - 2.5) < 1e-6) ++decimals;  // 0.25, 2.5
-  if (std::abs(v) < step * 1e-9) v = 0;                                   // no "-0"
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
-}
 
 std::vector<double> ticks(double lo, double hi, double step) {
   std::vector<double> t;
@@ -126,6 +118,27 @@ void blend_fill(cv::Mat& img, const std::vector<cv::Point>& poly, Color c, doubl
 }
 
 }  // namespace
+
+std::string tick_text(double v, double step) {
+  // engineering form from steps of 1000 up: 150M, not 150000000
+  const char* suffix = "";
+  if (step >= 1000) {
+    for (const auto& [unit, name] : {std::pair{1e9, "G"}, std::pair{1e6, "M"}, std::pair{1e3, "k"}})
+      if (unit <= 10 * step) {
+        v /= unit;
+        step /= unit;
+        suffix = name;
+        break;
+      }
+  }
+  int decimals = std::max(0, -static_cast<int>(std::floor(std::log10(step) + 1e-9)));
+  if (std::abs(step / std::pow(10.0, -decimals) - 2.5) < 1e-6) ++decimals;  // 0.25, 2.5
+  if (std::abs(v) < step * 1e-9) v = 0;                                   // no "-0"
+  if (v == 0 && *suffix) return "0";
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f%s", decimals, v, suffix);
+  return buf;
+}
 
 Color palette(int i) {
   static const Color kTab10[] = {{180, 119, 31}, {14, 127, 255}, {44, 160, 44},  {40, 39, 214},

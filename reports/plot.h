@@ -76,6 +76,10 @@ class Axes {
 
 // white canvas
 cv::Mat figure(int width, int height);
+
+// a tick label for value v on an axis ticked every step: as many decimals as the step
+// needs; from steps of 1000 up in engineering form (2.5M, 150M, 1.5k)
+std::string tick_text(double v, double step);
 // centred text at the top of a figure
 void suptitle(cv::Mat& img, const std::string& text, int y = 26);
 // left-aligned text, baseline at (x, y)

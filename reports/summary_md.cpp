@@ -9,6 +9,16 @@
 namespace gear::reports {
 namespace {
 
+// where our primary errors are not the paper's quantity, so that the columns are not read
+// side by side as equals (harness/task.h has the definitions)
+constexpr const char* kErrorDefinitions =
+    "**Errors are ours, not always the paper's quantity.** Hover.Err: final distance to the "
+    "target (m). Ang.Err: the mean body-rate error over the loop's steps (all steps if the "
+    "loop never completes), rad/s. Roll.Err: final roll-angle error (rad). Vel.Err: the mean "
+    "speed error over every step (m/s). The paper does not define over which "
+    "steps its errors are taken; compare our error columns across our rows, and the success "
+    "rates (same criteria) with the paper's.\n";
+
 std::string fmt(const char* f, double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, f, v);
@@ -113,6 +123,7 @@ std::string summary_markdown(const EvalReport& r, const PaperTable* paper) {
     }
   for (std::size_t i = 0; i < r.policies.size(); ++i)
     if (!placed[i]) our_row(out, r.policies[i]);
+  out << "\n" << kErrorDefinitions;
 
   out << "\n## Per split\n\n";
   out << "ID: command inside the scenario's training range; OOD: outside it. 95 % Wilson "

@@ -21,6 +21,19 @@ int count_colour(const cv::Mat& img, const cv::Rect& r, Color c, int tol = 40) {
   return n;
 }
 
+// tick labels: decimals from the step, engineering form for large steps
+TEST(Plot, TickLabelsInEngineeringForm) {
+  EXPECT_EQ(tick_text(150e6, 50e6), "150M");
+  EXPECT_EQ(tick_text(2.5e6, 2.5e6), "2.5M");
+  EXPECT_EQ(tick_text(1.5e6, 5e5), "1.5M");
+  EXPECT_EQ(tick_text(3000, 1000), "3k");
+  EXPECT_EQ(tick_text(2e9, 1e9), "2G");
+  EXPECT_EQ(tick_text(800, 200), "800");
+  EXPECT_EQ(tick_text(0.25, 0.25), "0.25");
+  EXPECT_EQ(tick_text(-1e-12, 0.5), "0.0");
+  EXPECT_EQ(tick_text(0, 5e6), "0");
+}
+
 TEST(Plot, DiagonalLineRisesLeftToRight) {
   cv::Mat img = figure(400, 300);
   Axes ax;

@@ -51,6 +51,12 @@ TEST(SummaryMd, TableOneLayoutWithPaperRows) {
   EXPECT_NE(md.find(sr), std::string::npos) << md;
   // per-split table holds the OOD flip row with its Wilson interval
   EXPECT_NE(md.find("| classical control | smoke-flip | flip | ood |"), std::string::npos);
+  // the note on where our error definitions differ follows the table, before the splits
+  const auto note = md.find("**Errors are ours, not always the paper's quantity.**");
+  ASSERT_NE(note, std::string::npos) << md;
+  EXPECT_NE(md.find("Ang.Err: the mean body-rate error over the loop's steps", note), std::string::npos);
+  EXPECT_LT(note, md.find("## Per split"));
+  EXPECT_GT(note, md.find("| classical control | **ours** |"));
 }
 
 TEST(SummaryMd, WithoutPaperTable) {
