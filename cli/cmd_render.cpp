@@ -25,7 +25,7 @@ struct RenderArgs {
   std::string trajectory, out, size = "1280x720";
   double fps = 50, trail_s = 3.0;
   int strip = 6, repetition = 0;
-  bool no_frames = false, no_video = false;
+  bool frames = false, no_frames = false, no_video = false, no_legend = false;
 };
 
 void run_render(const RenderArgs& a) {
@@ -39,8 +39,11 @@ void run_render(const RenderArgs& a) {
   o.fps = a.fps;
   o.trail_s = a.trail_s;
   o.strip_frames = a.strip;
-  o.write_frames = !a.no_frames;
+  o.write_frames = a.frames && !a.no_frames;
   o.write_video = !a.no_video;
+  o.legend = !a.no_legend;
+  if (!o.write_frames && !o.write_video && o.strip_frames == 0)
+    throw std::invalid_argument("--no-video with --strip 0 and without --frames writes nothing");
 
   reports::check_replaceable(a.out, "render.json", "an earlier gear render output");
   const auto samples = harness::read_flight_csv(a.trajectory, a.repetition);
@@ -61,6 +64,8 @@ void run_render(const RenderArgs& a) {
          {"width", o.width},
          {"height", o.height},
          {"video", s.video_path},
+         {"codec", s.codec},
+         {"codec_note", s.codec_note},
          {"video_frames_read", s.video_frames_read},
          {"strip", s.strip_path},
          {"renderer", s.renderer},
@@ -71,7 +76,9 @@ void run_render(const RenderArgs& a) {
   std::printf("rendered %d frames (%.2f s of flight at %.0f fps, %dx%d) in %.1f s with %s\n",
               s.frames, s.flight_s, o.fps, o.width, o.height, s.wall_s, s.renderer.c_str());
   if (!s.video_path.empty())
-    std::printf("video: %s (%d frames decoded back)\n", s.video_path.c_str(), s.video_frames_read);
+    std::printf("video: %s (%s, %d frames decoded back)\n", s.video_path.c_str(), s.codec.c_str(),
+                s.video_frames_read);
+  if (!s.codec_note.empty()) std::printf("note: %s\n", s.codec_note.c_str());
   if (!s.frames_dir.empty()) std::printf("frames: %s\n", s.frames_dir.c_str());
   if (!s.strip_path.empty()) std::printf("strip: %s\n", s.strip_path.c_str());
   std::cout << j.dump() << std::endl;
@@ -82,7 +89,7 @@ void run_render(const RenderArgs& a) {
 void add_render(CLI::App& app) {
   auto args = std::make_shared<RenderArgs>();
   auto* cmd = app.add_subcommand(
-      "render", "play a flight log back as PNG frames + MP4 (offscreen OpenGL through EGL)");
+      "render", "play a flight log back as an MP4 (H.264) and a strip (offscreen OpenGL through EGL)");
   cmd->add_option("--trajectory", args->trajectory, "flight log CSV written by 'gear fly'")
       ->required()
       ->check(CLI::ExistingFile);
@@ -95,7 +102,9 @@ void add_render(CLI::App& app) {
   cmd->add_option("--trail", args->trail_s, "trail fade time (s)")->capture_default_str();
   cmd->add_option("--strip", args->strip, "frames in the preview strip (0: none)")
       ->capture_default_str();
-  cmd->add_flag("--no-frames", args->no_frames, "skip the PNG frames");
+  cmd->add_flag("--frames", args->frames, "also write every frame as DIR/frames/frame_NNNNN.png");
+  cmd->add_flag("--no-frames", args->no_frames, "no PNG frames (the default; overrides --frames)");
+  cmd->add_flag("--no-legend", args->no_legend, "no legend of trail colours and markers");
   cmd->add_flag("--no-video", args->no_video, "skip the MP4");
   cmd->callback([args] { run_render(*args); });
 }

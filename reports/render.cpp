@@ -50,6 +50,49 @@ void check_options(const RenderOptions& o) {
     throw RenderError("render: strip_frames outside [0, 24]");
 }
 
+// "flip w = 5.0 rad/s": the primitive and its command (Hershey fonts: Greek spelled)
+std::string command_text(const harness::Command& c) {
+  char buf[64];
+  switch (c.task) {
+    case harness::Task::hover: return "hover";
+    case harness::Task::flip: std::snprintf(buf, sizeof buf, "flip w = %.1f rad/s", c.scalar); break;
+    case harness::Task::roll: std::snprintf(buf, sizeof buf, "roll N = %g turns", c.scalar); break;
+    case harness::Task::rotate: std::snprintf(buf, sizeof buf, "rotate v = %.1f m/s", c.scalar); break;
+  }
+  return buf;
+}
+
+// top left: time, step and the primitive flying; bottom left (legend): the trail colour
+// of each step and the command marker
+void draw_hud(cv::Mat& bgr, double t, int step, const harness::Command& cmd, bool legend,
+              const std::vector<std::pair<int, harness::Command>>& steps) {
+  const double scale = std::clamp(bgr.rows / 720.0, 0.35, 1.5);
+  const cv::Scalar ink(40, 40, 40);
+  char line[128];
+  std::snprintf(line, sizeof line, "t = %.2f s   step %d: %s", t, step, command_text(cmd).c_str());
+  cv::putText(bgr, line, cv::Point(int(12 * scale), int(30 * scale)), cv::FONT_HERSHEY_SIMPLEX,
+              0.7 * scale, ink, std::max(1, int(2 * scale)), cv::LINE_AA);
+  if (!legend || bgr.rows < 200) return;  // no room in a thumbnail
+  const int row = int(24 * scale), x0 = int(12 * scale);
+  const int n = int(std::min<std::size_t>(steps.size(), kStepColours)) + 1;
+  int y = bgr.rows - int(12 * scale) - row * (n - 1);
+  auto text = [&](const std::string& s, int x) {
+    cv::putText(bgr, s, cv::Point(x, y + int(5 * scale)), cv::FONT_HERSHEY_SIMPLEX, 0.5 * scale, ink,
+                1, cv::LINE_AA);
+  };
+  for (int k = 0; k + 1 < n; ++k, y += row) {
+    const auto* c = kStepRgb[steps[k].first % kStepColours];
+    cv::line(bgr, cv::Point(x0, y), cv::Point(x0 + int(28 * scale), y), cv::Scalar(c[2], c[1], c[0]),
+             std::max(2, int(4 * scale)), cv::LINE_AA);
+    text("trail, step " + std::to_string(steps[k].first) + ": " + command_text(steps[k].second),
+         x0 + int(36 * scale));
+  }
+  const int cx = x0 + int(14 * scale), r = std::max(3, int(7 * scale));  // the marker's diamond
+  const cv::Point diamond[4] = {{cx, y - r}, {cx + r, y}, {cx, y + r}, {cx - r, y}};
+  cv::fillConvexPoly(bgr, diamond, 4, cv::Scalar(26, 26, 217), cv::LINE_AA);
+  text("where a command was issued", x0 + int(36 * scale));
+}
+
 }  // namespace
 
 FollowCamera::FollowCamera(const std::vector<harness::FlightSample>& samples,
@@ -164,11 +207,19 @@ RenderSummary render_flight(const std::vector<harness::FlightSample>& samples,
   const fs::path video_path = dir / "flight.mp4";
   if (o.write_video) {
     created.push_back(video_path);
-    video.open(video_path.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), o.fps,
-               cv::Size(o.width, o.height));
+    // H.264 where the FFmpeg backend has an encoder for it, else MPEG-4 Part 2, said so
+    video.open(video_path.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('a', 'v', 'c', '1'),
+               o.fps, cv::Size(o.width, o.height));
+    sum.codec = "avc1";
+    if (!video.isOpened()) {
+      video.open(video_path.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), o.fps,
+                 cv::Size(o.width, o.height));
+      sum.codec = "mp4v";
+      sum.codec_note = "no H.264 ('avc1') encoder in OpenCV's FFmpeg backend here: wrote MPEG-4 Part 2 ('mp4v')";
+    }
     if (!video.isOpened())
-      throw RenderError("render: OpenCV cannot open an 'mp4v' writer for " + video_path.string() +
-                        " (is OpenCV built with FFmpeg?)");
+      throw RenderError("render: OpenCV cannot open an 'avc1' or 'mp4v' writer for " +
+                        video_path.string() + " (is OpenCV built with FFmpeg?)");
   }
 
   // strip tiles at the centres of equal time bins
@@ -179,6 +230,9 @@ RenderSummary render_flight(const std::vector<harness::FlightSample>& samples,
 
   FollowCamera follow(samples, o);
   std::size_t hint = 0;
+  std::vector<std::pair<int, harness::Command>> steps;  // each step's first command, for the legend
+  for (const auto& smp : samples)
+    if (steps.empty() || steps.back().first != smp.step) steps.push_back({smp.step, smp.cmd});
   cv::Mat bgr(o.height, o.width, CV_8UC3);
   char name[64];
   for (int k = 0; k < n_frames; ++k) {
@@ -191,9 +245,7 @@ RenderSummary render_flight(const std::vector<harness::FlightSample>& samples,
     const std::vector<std::uint8_t>& rgb = renderer.draw(sc, cam);
     const cv::Mat rgb_mat(o.height, o.width, CV_8UC3, const_cast<std::uint8_t*>(rgb.data()));
     cv::cvtColor(rgb_mat, bgr, cv::COLOR_RGB2BGR);
-    std::snprintf(name, sizeof name, "t = %.2f s   step %d", t - t0, sc.step);
-    cv::putText(bgr, name, cv::Point(12, 28), cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(40, 40, 40),
-                2, cv::LINE_AA);
+    draw_hud(bgr, t - t0, sc.step, samples[std::min(hint, samples.size() - 1)].cmd, o.legend, steps);
     if (o.write_frames) {
       std::snprintf(name, sizeof name, "frame_%05d.png", k);
       const fs::path p = dir / "frames" / name;

@@ -20,8 +20,10 @@ struct RenderOptions {
   int width = 1280, height = 720;  // pixels
   double fps = 50;                 // frames per second of flight time
   double trail_s = 3.0;            // trail fade time (s)
-  bool write_frames = true;        // DIR/frames/frame_NNNNN.png
-  bool write_video = true;         // DIR/flight.mp4 (verified by reading it back)
+  bool write_frames = false;       // DIR/frames/frame_NNNNN.png (on request: large)
+  bool write_video = true;         // DIR/flight.mp4 (verified by reading it back): H.264
+                                   // ('avc1' through OpenCV's FFmpeg backend), else 'mp4v'
+  bool legend = true;              // HUD legend: trail colours by step, command markers
   int strip_frames = 6;            // DIR/strip.png: this many frames side by side, 0: none
   int strip_height = 225;          // pixels of each strip tile
   DroneLook look;
@@ -36,6 +38,8 @@ struct RenderSummary {
   int frames = 0;
   std::string frames_dir;     // empty when frames were not written
   std::string video_path;     // empty when no video was written
+  std::string codec;          // "avc1" (H.264) or "mp4v" (MPEG-4 Part 2, the fallback)
+  std::string codec_note;     // why the fallback was taken; empty for H.264
   int video_frames_read = 0;  // frames decoded back from the MP4
   std::string strip_path;
   std::string renderer;  // GL version / renderer string

@@ -10,6 +10,7 @@
 namespace {
 
 using namespace gear_cli_test;
+using nlohmann::json;
 
 class Fly : public GearCli {};
 
@@ -39,7 +40,7 @@ TEST_F(Fly, OutIsReplacedWholeAndForeignFoldersAreRefused) {
   EXPECT_NE(foreign.err.find("without outcome.json"), std::string::npos) << foreign.err;
   EXPECT_EQ(slurp(tmp / "mine" / "notes.txt"), "keep");
   // gear render: the same rules, with render.json as its mark
-  const GearRun r = gear("render --trajectory '" + (out / "trajectory.csv").string() + "' --no-video --strip 0 --fps 5 --size 64x48 --out '" +
+  const GearRun r = gear("render --trajectory '" + (out / "trajectory.csv").string() + "' --no-video --frames --strip 0 --fps 5 --size 64x48 --out '" +
                          (tmp / "mine").string() + "'");
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.err.find("without render.json"), std::string::npos) << r.err;
@@ -60,13 +61,28 @@ TEST_F(Fly, TrajectoryHoldsEveryRecordedRepetition) {
   EXPECT_EQ(rep.back(), 2);
   EXPECT_EQ(std::count(rep.begin(), rep.end(), 1.0), std::count(rep.begin(), rep.end(), 0.0));
   const std::string render = "render --trajectory '" + (out / "trajectory.csv").string() +
-                             "' --no-video --strip 0 --fps 5 --size 64x48 --out '";
+                             "' --no-video --frames --strip 0 --fps 5 --size 64x48 --out '";
   const GearRun two = gear(render + (tmp / "r2").string() + "' --repetition 2");
   EXPECT_EQ(two.rc, 0) << two.err;
   const GearRun five = gear(render + (tmp / "r5").string() + "' --repetition 5");
   EXPECT_EQ(five.rc, 1);
   EXPECT_NE(five.err.find("no repetition 5 (it holds 0, 1, 2)"), std::string::npos) << five.err;
   EXPECT_FALSE(fs::exists(tmp / "r5"));
+  // frames only on request; a render that would write nothing is refused
+  const GearRun nothing = gear("render --trajectory '" + (out / "trajectory.csv").string() +
+                               "' --no-video --strip 0 --out '" + (tmp / "r0").string() + "'");
+  EXPECT_EQ(nothing.rc, 1);
+  EXPECT_NE(nothing.err.find("writes nothing"), std::string::npos) << nothing.err;
+  EXPECT_FALSE(fs::exists(tmp / "r0"));
+  // the default: an H.264 video (or mp4v with a note) and no frames
+  const GearRun video = gear("render --trajectory '" + (out / "trajectory.csv").string() +
+                             "' --strip 0 --fps 10 --size 64x48 --out '" + (tmp / "rv").string() + "'");
+  ASSERT_EQ(video.rc, 0) << video.err;
+  EXPECT_TRUE(fs::exists(tmp / "rv" / "flight.mp4"));
+  EXPECT_FALSE(fs::exists(tmp / "rv" / "frames"));
+  const json rj = json::parse(slurp(tmp / "rv" / "render.json"));
+  EXPECT_TRUE(rj["codec"] == "avc1" || (rj["codec"] == "mp4v" && !rj["codec_note"].get<std::string>().empty()))
+      << rj.dump();
 }
 
 }  // namespace

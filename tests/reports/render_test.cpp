@@ -60,6 +60,7 @@ TEST(RenderFlight, FramesVideoAndStrip) {
   o.fps = 20;
   o.strip_frames = 3;
   o.strip_height = 32;
+  o.write_frames = true;  // on request only
   RenderSummary s;
   try {
     s = render_flight(circle_flight(0.5), o, dir.string());
@@ -76,6 +77,16 @@ TEST(RenderFlight, FramesVideoAndStrip) {
   EXPECT_TRUE(fs::file_size(dir / "flight.mp4") > 0);
   EXPECT_TRUE(fs::exists(dir / "strip.png"));
   EXPECT_NEAR(s.flight_s, 0.5, 1e-9);
+  // H.264 where the FFmpeg backend has it; the fallback says why
+  EXPECT_TRUE(s.codec == "avc1" || s.codec == "mp4v") << s.codec;
+  EXPECT_EQ(s.codec == "mp4v", !s.codec_note.empty()) << s.codec_note;
+  // frames only on request
+  const fs::path dir2 = fresh_dir("noframes");
+  o.write_frames = false;
+  const RenderSummary s2 = render_flight(circle_flight(0.5), o, dir2.string());
+  EXPECT_TRUE(s2.frames_dir.empty());
+  EXPECT_FALSE(fs::exists(dir2 / "frames"));
+  EXPECT_EQ(s2.video_frames_read, 11);
 }
 
 TEST(RenderFlight, BadOptionsWriteNothing) {
