@@ -236,6 +236,35 @@ TEST_F(Eval, BadRobustnessKeysLeaveOutUntouched) {
   }
 }
 
+// re-running an evaluation changes only its run section (time, throughput, the command
+// line): results, CSVs, the summary above "## Run" and every plot are byte for byte equal
+TEST_F(Eval, ReRunChangesOnlyTheRunSection) {
+  const std::string run = "eval --policy geometric --policy policies/mlp-film/seed1/policy --scenario "
+                          "scenarios/smoke/hover.json scenarios/smoke/flip.json --threads 2 --out ";
+  for (const char* d : {"a", "b"}) ASSERT_EQ(gear(run + "'" + (tmp / d).string() + "'").rc, 0);
+  auto without_run = [](json j) {
+    for (const char* k : {"command_line", "env_steps_per_s", "wall_s", "started_utc"}) j.erase(k);
+    for (auto& p : j["policies"]) p.erase("env_steps_per_s"), p.erase("wall_s");
+    return j;
+  };
+  EXPECT_EQ(without_run(json::parse(slurp(tmp / "a" / "results.json"))),
+            without_run(json::parse(slurp(tmp / "b" / "results.json"))));
+  for (const char* f : {"results.csv", "episodes.csv"}) EXPECT_EQ(slurp(tmp / "a" / f), slurp(tmp / "b" / f)) << f;
+  const std::string ma = slurp(tmp / "a" / "summary.md"), mb = slurp(tmp / "b" / "summary.md");
+  EXPECT_EQ(ma.substr(0, ma.find("## Run")), mb.substr(0, mb.find("## Run")));
+  int plots = 0;
+  for (const auto& e : fs::directory_iterator(tmp / "a" / "plots")) {
+    EXPECT_EQ(slurp(e.path()), slurp(tmp / "b" / "plots" / e.path().filename())) << e.path();
+    ++plots;
+  }
+  EXPECT_GT(plots, 3);
+  // and no absolute path of this machine in the report, except the --out it was given
+  std::string a = slurp(tmp / "a" / "results.json") + ma;
+  for (std::size_t at; (at = a.find(tmp.string())) != std::string::npos;) a.erase(at, tmp.string().size());
+  EXPECT_EQ(a.find(kSrc), std::string::npos);
+  EXPECT_EQ(a.find("\"/"), std::string::npos);
+}
+
 TEST_F(Eval, SameNumbersForOneAndTwoThreads) {
   const std::string common =
       "eval --policy geometric --scenario scenarios/smoke/hover.json scenarios/smoke/flip.json "
