@@ -75,6 +75,7 @@ void EnvCore::begin(const EpisodeSpec& spec, const Rng& rng, double policy_dt_s)
   tracker_.begin(spec.cmd, spec.geometry, spec.task_params, spec.start);
   horizon_steps_ = tracker_.horizon_steps(policy_dt_s);
   prev_action_ = start_action(spec.start, spec.params);
+  has_bias_ = !spec.obs_bias.isZero();
   ret_ = 0;
 }
 
@@ -85,6 +86,12 @@ void EnvCore::observe(const physics::QuadState& s, const physics::QuadParams& no
   write_actor_obs(rel, prev_action_, spec_.cmd.task, tracker_.obs_scalar(), clean);
   if (critic) write_critic_obs(clean, s, spec_.params, nominal, critic);
   std::copy(clean, clean + obs::kActorDim, actor);
+  if (has_bias_)  // what the policy sees is biased; the critic keeps the clean state
+    for (int k = 0; k < 3; ++k) {
+      actor[obs::kPRel + k] += static_cast<float>(spec_.obs_bias[k]);
+      actor[obs::kVRel + k] += static_cast<float>(spec_.obs_bias[3 + k]);
+      actor[obs::kOmegaRel + k] += static_cast<float>(spec_.obs_bias[6 + k]);
+    }
   if (noise) add_observation_noise(*noise, rng_, actor);
 }
 

@@ -25,6 +25,9 @@ struct EpisodeSpec {
   physics::QuadParams params;
   physics::QuadState start;
   physics::Disturbance disturbance;  // wind and delays (none unless the scenario asks)
+  // constant per episode, added to the actor's p_rel, v_rel, ω_rel (body frame, SI);
+  // zero unless the scenario has "sensor_bias"
+  Eigen::Matrix<double, 9, 1> obs_bias = Eigen::Matrix<double, 9, 1>::Zero();
 };
 
 // draws geometry and start state for a task (SPEC §3 default starts): hover from a random
@@ -73,6 +76,7 @@ class EnvCore {
   Rng rng_;
   Eigen::Vector4d prev_action_ = Eigen::Vector4d::Zero();
   int horizon_steps_ = 1;
+  bool has_bias_ = false;
   double ret_ = 0;
 };
 

@@ -27,6 +27,7 @@ struct EpisodeConditions {
   double wind_speed_m_s = 0;   // |mean wind| (3-D)
   double gust_sigma_m_s = 0;   // gust intensity (0: none)
   double action_delay_ms = 0, observation_delay_ms = 0;
+  double bias_p_m = 0, bias_v_m_s = 0, bias_omega_rad_s = 0;  // |sensor bias| (3-D)
 };
 
 struct EpisodeResult {

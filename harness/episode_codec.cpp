@@ -61,7 +61,8 @@ std::string encode_episodes(const std::vector<EpisodeResult>& eps) {
     w.put(static_cast<std::int32_t>(e.steps));
     const EpisodeConditions& c = e.conditions;
     for (double x : {c.mass, c.inertia, c.motor_f_max, c.motor_tau, c.drag, c.wind_speed_m_s,
-                     c.gust_sigma_m_s, c.action_delay_ms, c.observation_delay_ms})
+                     c.gust_sigma_m_s, c.action_delay_ms, c.observation_delay_ms, c.bias_p_m,
+                     c.bias_v_m_s, c.bias_omega_rad_s})
       w.put(x);
     w.put(static_cast<std::int64_t>(e.trajectory.size()));
     for (const auto& t : e.trajectory) {
@@ -96,7 +97,8 @@ void decode_episodes(const std::string& bytes, std::vector<EpisodeResult>& out) 
     e.steps = r.get<std::int32_t>();
     EpisodeConditions& c = e.conditions;
     for (double* x : {&c.mass, &c.inertia, &c.motor_f_max, &c.motor_tau, &c.drag, &c.wind_speed_m_s,
-                      &c.gust_sigma_m_s, &c.action_delay_ms, &c.observation_delay_ms})
+                      &c.gust_sigma_m_s, &c.action_delay_ms, &c.observation_delay_ms, &c.bias_p_m,
+                      &c.bias_v_m_s, &c.bias_omega_rad_s})
       *x = r.get<double>();
     const auto m = r.get<std::int64_t>();
     if (m < 0 || m > static_cast<std::int64_t>(bytes.size())) throw std::runtime_error("episode bytes: bad trajectory");

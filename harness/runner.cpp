@@ -85,6 +85,9 @@ EpisodeConditions conditions_of(const EpisodeSpec& spec, const physics::QuadPara
   const double step_ms = 1000.0 * nominal.control.policy_dt_s / nominal.control.substeps;
   c.action_delay_ms = w.action_delay_substeps * step_ms;
   c.observation_delay_ms = w.observation_delay_substeps * step_ms;
+  c.bias_p_m = spec.obs_bias.segment<3>(0).norm();
+  c.bias_v_m_s = spec.obs_bias.segment<3>(3).norm();
+  c.bias_omega_rad_s = spec.obs_bias.segment<3>(6).norm();
   return c;
 }
 

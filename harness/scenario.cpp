@@ -48,6 +48,10 @@ EpisodeSpec draw_episode(const Scenario& sc, const physics::QuadParams& nominal,
   };
   spec.disturbance.action_delay_substeps = delay(sc.latency.action_ms);
   spec.disturbance.observation_delay_substeps = delay(sc.latency.observation_ms);
+  if (sc.sensor_bias.enabled()) {
+    const double w[3] = {sc.sensor_bias.p_m, sc.sensor_bias.v_m_s, sc.sensor_bias.omega_rad_s};
+    for (int k = 0; k < 9; ++k) spec.obs_bias[k] = rng.symmetric(w[k / 3]);
+  }
   return spec;
 }
 

@@ -18,7 +18,10 @@
 //              "gusts": {"model": "none"} | {"model": "ou", "intensity_m_s": x,
 //                        "time_scale_s": x} | {"model": "dryden", "intensity_m_s": x,
 //                        "length_scale_m": x} (optional)}  (optional),
-//     "latency": {"action_ms": R, "observation_ms": R (each optional)} (optional) }
+//     "latency": {"action_ms": R, "observation_ms": R (each optional)} (optional),
+//     "sensor_bias": {"p_m": x, "v_m_s": x, "omega_rad_s": x (each optional)} (optional:
+//                    a constant per episode, uniform in ±x per axis, on the actor's
+//                    relative position, velocity and body rates) }
 //   where R is a number or [lo, hi] (drawn uniformly per episode; latencies on the
 //   physics step's grid). Files without the optional keys give the same episodes as
 //   before the keys existed: the extra draws happen only when a key asks for them.
@@ -72,6 +75,11 @@ struct Scenario {
   struct Latency {
     CommandRange action_ms{0, 0}, observation_ms{0, 0};
   } latency;
+  // per-axis half-widths of a constant bias on what the policy sees (0: none)
+  struct SensorBias {
+    double p_m = 0, v_m_s = 0, omega_rad_s = 0;
+    bool enabled() const { return p_m > 0 || v_m_s > 0 || omega_rad_s > 0; }
+  } sensor_bias;
 };
 
 Scenario load_scenario(const std::string& path);

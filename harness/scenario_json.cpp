@@ -160,7 +160,7 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
   rd.keys(j, "",
           {"name", "task", "episodes", "seed", "command", "train_range", "task_params", "start",
            "physics", "observation_noise"},
-          {"description", "wind", "latency"});
+          {"description", "wind", "latency", "sensor_bias"});
 
   Scenario sc;
   sc.path = path;
@@ -386,6 +386,14 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
     };
     if (n.contains("action_ms")) sc.latency.action_ms = ms("action_ms");
     if (n.contains("observation_ms")) sc.latency.observation_ms = ms("observation_ms");
+  }
+  if (j.contains("sensor_bias")) {
+    const json& n = j["sensor_bias"];
+    const std::string w = "sensor_bias";
+    rd.keys(n, w, {}, {"p_m", "v_m_s", "omega_rad_s"});
+    if (n.contains("p_m")) sc.sensor_bias.p_m = rd.number(n, w, "p_m", 0, 2);
+    if (n.contains("v_m_s")) sc.sensor_bias.v_m_s = rd.number(n, w, "v_m_s", 0, 2);
+    if (n.contains("omega_rad_s")) sc.sensor_bias.omega_rad_s = rd.number(n, w, "omega_rad_s", 0, 2);
   }
   return sc;
 }

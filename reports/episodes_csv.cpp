@@ -22,7 +22,8 @@ std::string episodes_csv(const EvalReport& r) {
   std::ostringstream out;
   out << "variant,label,policy,policy_sha256,scenario,scenario_sha256,task,episode,command,"
          "in_distribution,mass,inertia,motor_f_max,motor_tau,drag,wind_speed_m_s,"
-         "gust_sigma_m_s,action_delay_ms,observation_delay_ms,exit,success,error_name,error,"
+         "gust_sigma_m_s,action_delay_ms,observation_delay_ms,bias_p_m,bias_v_m_s,bias_omega_rad_s,"
+         "exit,success,error_name,error,"
          "return,steps\n";
   for (const auto& p : r.policies)
     for (const auto& run : p.runs) {
@@ -36,7 +37,8 @@ std::string episodes_csv(const EvalReport& r) {
             << ',' << (e.in_distribution ? 1 : 0) << ',' << num(c.mass) << ',' << num(c.inertia)
             << ',' << num(c.motor_f_max) << ',' << num(c.motor_tau) << ',' << num(c.drag) << ','
             << num(c.wind_speed_m_s) << ',' << num(c.gust_sigma_m_s) << ','
-            << num(c.action_delay_ms) << ',' << num(c.observation_delay_ms) << ','
+            << num(c.action_delay_ms) << ',' << num(c.observation_delay_ms) << ',' << num(c.bias_p_m)
+            << ',' << num(c.bias_v_m_s) << ',' << num(c.bias_omega_rad_s) << ','
             << to_string(e.exit) << ',' << (e.success ? 1 : 0) << ','
             << metrics::primary_error_name(e.cmd.task) << ',' << num(e.error) << ','
             << num(e.ret) << ',' << e.steps << '\n';

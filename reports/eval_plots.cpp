@@ -292,6 +292,12 @@ const Factor kFactors[] = {
     {"action_delay", "action delay (ms)", [](const EpisodeResult& e) { return e.conditions.action_delay_ms; }},
     {"observation_delay", "observation delay (ms)",
      [](const EpisodeResult& e) { return e.conditions.observation_delay_ms; }},
+    {"position_bias", "position sensor bias |b_p| (m)",
+     [](const EpisodeResult& e) { return e.conditions.bias_p_m; }},
+    {"velocity_bias", "velocity sensor bias |b_v| (m/s)",
+     [](const EpisodeResult& e) { return e.conditions.bias_v_m_s; }},
+    {"rate_bias", "body-rate sensor bias |b_w| (rad/s)",
+     [](const EpisodeResult& e) { return e.conditions.bias_omega_rad_s; }},
 };
 
 // success rate (Wilson 95 % bars) against value, one curve per policy; false: nothing drawn

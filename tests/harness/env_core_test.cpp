@@ -1,6 +1,7 @@
 // Tests of harness/env_core.cpp: default starts of each task, perturbation scaling, the
 // start action, and the step bookkeeping (return, horizon, physics terminations).
 #include "harness/env_core.h"
+#include "harness/observation.h"
 
 #include <gtest/gtest.h>
 
@@ -86,6 +87,32 @@ TEST(EnvCore, StepBookkeeping) {
   EXPECT_EQ(nan.exit, ExitStatus::nan);
   EXPECT_EQ(nan.reward, 0.0);
   EXPECT_EQ(core.episode_return(), 0.0);
+}
+
+// a sensor bias shifts what the actor sees by exactly the episode's constant, every step;
+// the critic keeps the clean state
+TEST(EnvCore, SensorBiasShiftsTheActorObservationOnly) {
+  EpisodeSpec spec;
+  spec.cmd = Command{Task::hover, 0};
+  spec.params = physics::gear_fpv();
+  spec.geometry.anchor_w = Eigen::Vector3d(0, 0, 3);
+  spec.start.p_w = Eigen::Vector3d(0.3, -0.2, 3.1);
+  EnvCore clean, biased;
+  clean.begin(spec, Rng(1), 0.01);
+  for (int k = 0; k < 9; ++k) spec.obs_bias[k] = 0.01 * (k + 1) * (k % 2 ? -1 : 1);
+  biased.begin(spec, Rng(1), 0.01);
+  const physics::QuadParams nominal = physics::gear_fpv();
+  float a0[obs::kActorDim], a1[obs::kActorDim], c0[obs::kCriticDim], c1[obs::kCriticDim];
+  for (int step = 0; step < 2; ++step) {
+    clean.observe(spec.start, nominal, nullptr, a0, c0);
+    biased.observe(spec.start, nominal, nullptr, a1, c1);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(a1[obs::kPRel + k] - a0[obs::kPRel + k], spec.obs_bias[k], 1e-6);
+      EXPECT_NEAR(a1[obs::kVRel + k] - a0[obs::kVRel + k], spec.obs_bias[3 + k], 1e-6);
+      EXPECT_NEAR(a1[obs::kOmegaRel + k] - a0[obs::kOmegaRel + k], spec.obs_bias[6 + k], 1e-6);
+    }
+    for (int k = 0; k < obs::kCriticDim; ++k) EXPECT_EQ(c0[k], c1[k]) << k;
+  }
 }
 
 }  // namespace

@@ -199,6 +199,21 @@ TEST(ScenarioJson, RobustnessKeysLoad) {
   EXPECT_GE(e.disturbance.observation_delay_substeps, 0);
   EXPECT_LE(e.disturbance.observation_delay_substeps, 20);
   EXPECT_LE(e.disturbance.wind.mean_w.head<2>().norm(), 8 + 1e-9);
+  EXPECT_TRUE(e.obs_bias.isZero());
+  // a sensor bias: constant per episode, within ±x per axis, drawn after everything else
+  j["sensor_bias"] = {{"p_m", 0.05}, {"omega_rad_s", 0.1}};
+  const Scenario sb = parse_scenario(j.dump(), "bias.json");
+  Rng r2(1);
+  const EpisodeSpec eb = draw_episode(sb, physics::gear_fpv(), r2);
+  EXPECT_EQ(eb.params.dynamics.mass_kg, e.params.dynamics.mass_kg);
+  EXPECT_GT(eb.obs_bias.head<3>().cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_LE(eb.obs_bias.head<3>().cwiseAbs().maxCoeff(), 0.05);
+  EXPECT_TRUE(eb.obs_bias.segment<3>(3).isZero());
+  EXPECT_LE(eb.obs_bias.tail<3>().cwiseAbs().maxCoeff(), 0.1);
+  j["sensor_bias"] = {{"p_m", -0.05}};
+  expect_all(error_of(j), {"key 'sensor_bias.p_m' = -0.05", "[0, 2]"});
+  j["sensor_bias"] = {{"position", 0.05}};
+  expect_all(error_of(j), {"unknown key 'sensor_bias.position'"});
 }
 
 // a file without the new keys draws exactly the episodes it drew before they existed
