@@ -50,7 +50,8 @@ void check_options(const RenderOptions& o) {
     throw RenderError("render: strip_frames outside [0, 24]");
 }
 
-// "flip w = 5.0 rad/s": the primitive and its command (Hershey fonts: Greek spelled)
+}  // namespace
+
 std::string command_text(const harness::Command& c) {
   char buf[64];
   switch (c.task) {
@@ -62,15 +63,21 @@ std::string command_text(const harness::Command& c) {
   return buf;
 }
 
+std::string hud_text(double t, int step, const harness::Command& cmd) {
+  char line[128];
+  std::snprintf(line, sizeof line, "t = %.2f s   step %d: %s", t, step, command_text(cmd).c_str());
+  return line;
+}
+
+namespace {
+
 // top left: time, step and the primitive flying; bottom left (legend): the trail colour
 // of each step and the command marker
 void draw_hud(cv::Mat& bgr, double t, int step, const harness::Command& cmd, bool legend,
               const std::vector<std::pair<int, harness::Command>>& steps) {
   const double scale = std::clamp(bgr.rows / 720.0, 0.35, 1.5);
   const cv::Scalar ink(40, 40, 40);
-  char line[128];
-  std::snprintf(line, sizeof line, "t = %.2f s   step %d: %s", t, step, command_text(cmd).c_str());
-  cv::putText(bgr, line, cv::Point(int(12 * scale), int(30 * scale)), cv::FONT_HERSHEY_SIMPLEX,
+  cv::putText(bgr, hud_text(t, step, cmd), cv::Point(int(12 * scale), int(30 * scale)), cv::FONT_HERSHEY_SIMPLEX,
               0.7 * scale, ink, std::max(1, int(2 * scale)), cv::LINE_AA);
   if (!legend || bgr.rows < 200) return;  // no room in a thumbnail
   const int row = int(24 * scale), x0 = int(12 * scale);

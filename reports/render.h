@@ -47,6 +47,11 @@ struct RenderSummary {
   double wall_s = 0;
 };
 
+// the primitive and its command as the HUD and legend show them ("flip w = 5.0 rad/s":
+// Hershey fonts have no Greek letters, so they are spelled), and the HUD's top line
+std::string command_text(const harness::Command& c);
+std::string hud_text(double t, int step, const harness::Command& cmd);
+
 // throws RenderError (no EGL display, unwritable output, video not readable) before
 // writing anything where it can: the context opens first
 RenderSummary render_flight(const std::vector<harness::FlightSample>& samples,

@@ -125,12 +125,19 @@ TEST_F(Eval, RefusesBadOutputsAndTablesBeforeRunning) {
   EXPECT_EQ(table.rc, 1);
   EXPECT_NE(table.err.find("nope.json"), std::string::npos) << table.err;
   EXPECT_FALSE(fs::exists(tmp / "o"));
+  // a corrupt one likewise
+  std::ofstream(tmp / "corrupt.json") << "{\"rows\": [";
+  const GearRun bad_table = gear(run + "--paper-table '" + (tmp / "corrupt.json").string() + "' --out '" +
+                                 (tmp / "o").string() + "'");
+  EXPECT_EQ(bad_table.rc, 1);
+  EXPECT_NE(bad_table.err.find("corrupt.json"), std::string::npos) << bad_table.err;
+  EXPECT_FALSE(fs::exists(tmp / "o"));
   // a place where no folder can be made (the staging folder would fail after the run)
   const GearRun proc = gear(run + "--out /proc/gear-eval-test");
   EXPECT_EQ(proc.rc, 1);
   EXPECT_NE(proc.err.find("cannot create folders in /proc"), std::string::npos) << proc.err;
   // none of them ran the 4096 episodes
-  for (const GearRun* r : {&dot, &under, &table, &proc})
+  for (const GearRun* r : {&dot, &under, &table, &bad_table, &proc})
     EXPECT_EQ(r->out.find("env steps"), std::string::npos) << r->out;
 }
 

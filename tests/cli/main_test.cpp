@@ -23,6 +23,11 @@ TEST_F(Main, UsageErrorsExitTwoWithOneLine) {
     EXPECT_EQ(r.rc, 2) << args << "\n" << r.err;
     EXPECT_EQ(r.err.rfind("gear: error: ", 0), 0u) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    // the message quotes the value it refuses
+    for (const char* v : {"abc", "1000", "18446744073709551616"})
+      if (args.find(std::string(" ") + v + " ") != std::string::npos)
+        EXPECT_NE(r.err.find(v), std::string::npos) << r.err;
+    if (args.find(" -1 ") != std::string::npos) EXPECT_NE(r.err.find("-1"), std::string::npos) << r.err;
   }
   EXPECT_FALSE(fs::exists(kSrc + "/x"));
 }

@@ -192,6 +192,19 @@ TEST_F(TrainStages, InterruptedRunsResume) {
   EXPECT_NE(sig.err.find("SIGINT: training stopped at iteration"), std::string::npos) << sig.err;
   EXPECT_NE(sig.err.find("gear train --resume --out " + a.string() + " continues from"), std::string::npos);
   EXPECT_TRUE(fs::exists(a / "interrupted.policy"));
+  // SIGTERM (what a batch system sends) alike
+  const fs::path t = tmp / "t";
+  const GearRun term = gear_with("timeout --preserve-status -s TERM 2 '" + kGear + "'",
+                                 "train --variant mlp-backbone --config '" + (tmp / "plain.json").string() +
+                                     "' --threads 1 --steps 40000000 --out '" + t.string() + "'");
+  EXPECT_EQ(term.rc, 1) << term.err;
+  EXPECT_NE(term.err.find("SIGTERM: training stopped at iteration"), std::string::npos) << term.err;
+  EXPECT_TRUE(fs::exists(t / "interrupted.policy"));
+  // a corrupt config.json on --resume: refused, naming the file
+  std::ofstream(t / "config.json") << "{\"variant\": ";
+  const GearRun corrupt = gear("train --resume --out '" + t.string() + "'");
+  EXPECT_EQ(corrupt.rc, 1);
+  EXPECT_NE(corrupt.err.find((t / "config.json").string()), std::string::npos) << corrupt.err;
   // a run that has config.json but no checkpoint yet starts again on --resume
   const fs::path b = tmp / "b";
   ASSERT_EQ(train(tmp / "plain.json", b, "--steps 16384").rc, 0);  // 4 iterations, checkpoint at 2

@@ -105,6 +105,18 @@ TEST_F(GearCli, CurvesRefuseLogsOfDifferentVariants) {
                             "' --log policies/mlp-film/seed1/train_log.csv --out '" + (tmp / "c").string() + "'");
   EXPECT_EQ(bare.rc, 1);
   EXPECT_NE(bare.err.find("no config.json beside it"), std::string::npos) << bare.err;
+  // one variant, two recipes
+  for (const char* d : {"r1", "r2"}) {
+    fs::create_directories(tmp / d);
+    fs::copy_file(kSrc + "/policies/mlp-film/seed1/train_log.csv", tmp / d / "train_log.csv");
+    json cfg = json::parse(slurp(kSrc + "/policies/mlp-film/seed1/config.json"));
+    if (std::string(d) == "r2") cfg["config_sha256"] = std::string(64, 'a');
+    std::ofstream(tmp / d / "config.json") << cfg.dump();
+  }
+  const GearRun recipes = gear("curves --log '" + (tmp / "r1" / "train_log.csv").string() + "' --log '" +
+                               (tmp / "r2" / "train_log.csv").string() + "' --out '" + (tmp / "c").string() + "'");
+  EXPECT_EQ(recipes.rc, 1);
+  EXPECT_NE(recipes.err.find("(sha256 aaaaaaaaaaaa)"), std::string::npos) << recipes.err;
   const GearRun seeds = gear("curves --log policies/emlp-multihead-film/seed1/train_log.csv --log "
                              "policies/emlp-multihead-film/seed2/train_log.csv --out '" + (tmp / "c").string() + "'");
   EXPECT_EQ(seeds.rc, 0) << seeds.err;

@@ -1,12 +1,15 @@
 // Tests of reports/render.cpp: a short synthetic flight becomes frames, an MP4 that
-// decodes back frame for frame, and a strip; the follow camera keeps the drone in view;
-// bad options write nothing.
+// decodes back frame for frame (H.264, else mp4v said so), and a strip; frames only on
+// request; the HUD text and the legend; the follow camera keeps the drone in view; bad
+// options write nothing.
 #include "reports/render.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "reports/egl_context.h"
 
@@ -87,6 +90,54 @@ TEST(RenderFlight, FramesVideoAndStrip) {
   EXPECT_TRUE(s2.frames_dir.empty());
   EXPECT_FALSE(fs::exists(dir2 / "frames"));
   EXPECT_EQ(s2.video_frames_read, 11);
+}
+
+// the HUD names the time, the step and the primitive with its command (Greek spelled)
+TEST(RenderHud, NamesThePrimitiveAndItsCommand) {
+  EXPECT_EQ(hud_text(1.234, 2, {harness::Task::flip, 5.0}), "t = 1.23 s   step 2: flip w = 5.0 rad/s");
+  EXPECT_EQ(command_text({harness::Task::roll, -2}), "roll N = -2 turns");
+  EXPECT_EQ(command_text({harness::Task::rotate, 2.0}), "rotate v = 2.0 m/s");
+  EXPECT_EQ(command_text({harness::Task::hover, 0}), "hover");
+}
+
+// the legend draws in the bottom-left corner (one line per step and the marker) and
+// --no-legend leaves it to the scene
+TEST(RenderFlight, LegendDrawsItsEntries) {
+  RenderOptions o;
+  o.width = 640;
+  o.height = 360;
+  o.fps = 2;
+  o.strip_frames = 0;
+  o.write_video = false;
+  o.write_frames = true;
+  auto frame = [&](bool legend, const std::string& name) {
+    o.legend = legend;
+    const fs::path dir = fresh_dir(name);
+    try {
+      render_flight(circle_flight(1.0), o, dir.string());
+    } catch (const RenderError& e) {
+      if (std::string(e.what()).find("no EGL display") != std::string::npos) return cv::Mat();
+      throw;
+    }
+    return cv::imread((dir / "frames" / "frame_00001.png").string());
+  };
+  const cv::Mat with = frame(true, "legend"), without = frame(false, "nolegend");
+  if (with.empty()) GTEST_SKIP() << "no EGL display";
+  ASSERT_EQ(with.size(), without.size());
+  cv::Mat diff;
+  cv::absdiff(with, without, diff);
+  const cv::Rect corner(0, 360 - 100, 320, 100), rest(320, 0, 320, 260);
+  EXPECT_GT(cv::countNonZero(diff(corner).reshape(1)), 200);  // legend lines and text
+  EXPECT_EQ(cv::countNonZero(diff(rest).reshape(1)), 0);      // nothing else changes
+  // the step-0 trail colour appears in the legend's first line
+  const auto* c = kStepRgb[0];
+  bool found = false;
+  for (int y = corner.y; y < 360 && !found; ++y)
+    for (int x = 0; x < 60 && !found; ++x) {
+      const cv::Vec3b p = with.at<cv::Vec3b>(y, x);
+      found = std::abs(p[2] - c[0]) < 8 && std::abs(p[1] - c[1]) < 8 && std::abs(p[0] - c[2]) < 8;
+    }
+  EXPECT_TRUE(found);
 }
 
 TEST(RenderFlight, BadOptionsWriteNothing) {
