@@ -9,7 +9,8 @@
 namespace gear::reports {
 namespace {
 
-// the conditions at full precision, the rest short enough to stay readable
+// ten significant digits: far below any factor or error that matters, and rows stay short
+// (results.csv keeps 17 for the aggregates)
 std::string num(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.10g", v);
@@ -23,8 +24,7 @@ std::string episodes_csv(const EvalReport& r) {
   out << "variant,label,policy,policy_sha256,scenario,scenario_sha256,task,episode,command,"
          "in_distribution,mass,inertia,motor_f_max,motor_tau,drag,wind_speed_m_s,"
          "gust_sigma_m_s,action_delay_ms,observation_delay_ms,bias_p_m,bias_v_m_s,bias_omega_rad_s,"
-         "exit,success,error_name,error,"
-         "return,steps\n";
+         "exit,success,error_name,error,return,steps\n";
   for (const auto& p : r.policies)
     for (const auto& run : p.runs) {
       const ScenarioRecord& sc = r.scenarios.at(run.scenario);
