@@ -29,33 +29,40 @@ namespace {
 // the same resolved config when there was no file)
 void check_same_run(const std::vector<std::string>& logs) {
   if (logs.size() < 2) return;
-  std::string first_id, first_log;
+  std::string first_id, first_name, first_log;
   for (const auto& log : logs) {
     const auto cfg = std::filesystem::path(log).parent_path() / "config.json";
     std::ifstream in(cfg);
     if (!in)
       throw std::runtime_error(log + ": no config.json beside it: cannot tell its variant and recipe "
                                "(gear curves averages seeds of one variant and one recipe)");
-    nlohmann::json j;
+    // identity: variant + the recipe file's SHA-256 (its path only names it), or the
+    // resolved config without the seed when there was no file
+    std::string id, name;
     try {
-      j = nlohmann::json::parse(in);
+      const nlohmann::json j = nlohmann::json::parse(in);
+      const std::string variant = j.at("variant").get<std::string>();
+      if (j.contains("config_sha256")) {
+        const std::string sha = j.at("config_sha256").get<std::string>();
+        id = variant + "|" + sha;
+        name = variant + " with recipe " + j.value("config_file", std::string("?")) + " (sha256 " +
+               sha.substr(0, 12) + ")";
+      } else {
+        nlohmann::json c = j.value("train_config", nlohmann::json::object());
+        if (c.is_object()) c.erase("seed");
+        const std::string sha = harness::sha256_hex(c.dump());
+        id = variant + "|" + sha;
+        name = variant + " with config " + sha.substr(0, 12);
+      }
     } catch (const nlohmann::json::exception& e) {
-      throw std::runtime_error(cfg.string() + ": not valid JSON: " + e.what());
-    }
-    std::string id = j.value("variant", std::string("?")) + " with ";
-    if (j.contains("config_sha256") && j["config_sha256"].is_string()) {
-      id += "recipe " + j.value("config_file", std::string()) + " (sha256 " +
-            j["config_sha256"].get<std::string>().substr(0, 12) + ")";
-    } else {
-      nlohmann::json c = j.value("train_config", nlohmann::json::object());
-      c.erase("seed");
-      id += "config " + harness::sha256_hex(c.dump()).substr(0, 12);
+      throw std::runtime_error(cfg.string() + ": not a run's config.json: " + e.what());
     }
     if (first_id.empty()) {
       first_id = id;
+      first_name = name;
       first_log = log;
     } else if (id != first_id) {
-      throw std::runtime_error(log + " is " + id + ", " + first_log + " is " + first_id +
+      throw std::runtime_error(log + " is " + name + ", " + first_log + " is " + first_name +
                                ": gear curves averages seeds of one variant and one recipe");
     }
   }

@@ -44,7 +44,9 @@ std::optional<std::string> duplicate_key(const std::string& text) {
         break;
       default: break;
     }
-    return true;
+    // keep nothing: only the keys matter here, the caller parses the values
+    return ev == json::parse_event_t::key || ev == json::parse_event_t::object_start ||
+           ev == json::parse_event_t::array_start;
   };
   (void)json::parse(text, cb, /*allow_exceptions=*/false);
   return found;

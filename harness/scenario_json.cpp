@@ -316,7 +316,8 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
     const double worst = twr * (1 - lvl * sc.dr.motor_f_max) / (1 + lvl * sc.dr.mass);
     constexpr double kMinTwr = 1.2;
     if (twr < kMinTwr)
-      rd.fail("physics.scale", &p["scale"],
+      rd.fail(p.contains("scale") ? "physics.scale" : "physics.preset",
+              p.contains("scale") ? &p["scale"] : &p["preset"],
               "thrust-to-weight " + fmt(std::round(twr * 1000) / 1000) + " below " + fmt(kMinTwr) +
                   ": the drone could barely hover");
     if (worst < kMinTwr)

@@ -288,6 +288,13 @@ void BatchSim::reset(int i, const QuadParams& p, const QuadState& s0, const Dist
     throw std::invalid_argument("BatchSim::reset: env " + std::to_string(i) +
                                 ": control.policy_dt_s/substeps must match the batch");
   const double dt = p.control.policy_dt_s / p.control.substeps;
+  // everything that can throw before anything of env i changes
+  for (int delay : {d.action_delay_substeps, d.observation_delay_substeps})
+    if (delay < 0 || delay > kMaxDelaySubsteps)
+      throw std::invalid_argument("BatchSim::reset: env " + std::to_string(i) + ": delay of " +
+                                  std::to_string(delay) + " substeps outside [0, " +
+                                  std::to_string(kMaxDelaySubsteps) + "]");
+  GustProcess gust = d.wind.active() ? GustProcess(d.wind, dt) : GustProcess();
   m.params[i] = p;
   Env& env = m.envs[i];
   env.rate = RateController(p.rate, p.dynamics.inertia_kgm2, dt);
@@ -298,13 +305,8 @@ void BatchSim::reset(int i, const QuadParams& p, const QuadState& s0, const Dist
   env.f_sum_cmd_n = env.motor_n.sum();
   env.omega_cmd_b.setZero();
   env.status = ExitStatus::running;
-  for (int delay : {d.action_delay_substeps, d.observation_delay_substeps})
-    if (delay < 0 || delay > kMaxDelaySubsteps)
-      throw std::invalid_argument("BatchSim::reset: env " + std::to_string(i) + ": delay of " +
-                                  std::to_string(delay) + " substeps outside [0, " +
-                                  std::to_string(kMaxDelaySubsteps) + "]");
   env.wind_on = d.wind.active();
-  env.gust = env.wind_on ? GustProcess(d.wind, dt) : GustProcess();
+  env.gust = gust;
   env.act_delay = d.action_delay_substeps;
   env.obs_delay = d.observation_delay_substeps;
   env.substep = 0;

@@ -8,7 +8,7 @@
 //  - ou: an Ornstein–Uhlenbeck process per world axis with correlation time tau:
 //    R(t) = sigma² exp(-|t|/tau). Discretised exactly (x' = a x + sigma sqrt(1 - a²) n,
 //    a = exp(-dt/tau)).
-//  - dryden: the Dryden spectra (MIL-F-8785C / MIL-HDBK-1797 form) with one intensity sigma
+//  - dryden: the Dryden spectra (MIL-F-8785C form) with one intensity sigma
 //    and one length scale L for all three axes, frozen turbulence carried at airspeed
 //    V = max(|mean wind|, 1 m/s), T = L/V. Longitudinal (along the mean wind's horizontal
 //    direction, world x when there is none): first order, R_u(t) = sigma² exp(-|t|/T).

@@ -16,7 +16,7 @@ struct DomainRandomization {
 };
 
 constexpr double kMaxRandomizationLevel = 3.0;
-// level·w must stay below this: every factor 1 + level·U[-w, w] stays positive
+// level·w must not exceed this: every factor 1 + level·U[-w, w] stays ≥ 0.1
 constexpr double kMaxRandomizationSpread = 0.9;
 
 // a copy of nominal with every randomised field scaled by (1 + level·U[-w, w]);

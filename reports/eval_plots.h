@@ -7,7 +7,8 @@
 //     one curve per policy, the training range shaded (scenarios whose command varies);
 //   sr_vs_<factor>_<scenario>.png: the same against each episode condition that varies
 //     within the scenario (mass, inertia, motor_f_max, motor_tau, drag, wind,
-//     action_delay, observation_delay: harness::EpisodeConditions).
+//     action_delay, observation_delay, position_bias, velocity_bias, rate_bias:
+//     harness::EpisodeConditions; airframe factors only beyond the usual ±10 %).
 #pragma once
 #include <string>
 #include <vector>

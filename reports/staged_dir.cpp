@@ -59,6 +59,7 @@ void check_replaceable(const std::string& dir, const std::string& marker, const 
       // the staging folder will be made here (or below): try it now (/proc, a read-only
       // mount, no permission)
       const fs::path probe = up / (".gear-probe-" + std::to_string(::getpid()));
+      fs::remove_all(probe, ec);  // a probe a killed run of this pid left
       if (!fs::create_directory(probe, ec) || ec)
         throw std::runtime_error(dir + ": --out: cannot create folders in " + up.string() +
                                  (ec ? " (" + ec.message() + ")" : std::string()));

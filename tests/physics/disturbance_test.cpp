@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <vector>
 
 #include "physics/batch_sim.h"
@@ -192,6 +193,63 @@ TEST(Latency, ObservationDelayReturnsTheOlderState) {
     EXPECT_EQ(o.motor_thrust_n, want.motor_thrust_n) << n;
   }
   EXPECT_NE(sim.observed_state(0).p_w, sim.state(0).p_w);
+}
+
+// the truth at substep resolution: the same drone with a 1 ms policy step, so that every
+// substep's state is a read-out; cmd(t) gives the command applied over substep t
+std::vector<QuadState> substep_truth(const QuadParams& p10, int n_substeps,
+                                     const std::function<Eigen::Vector4d(int)>& cmd) {
+  QuadParams p1 = p10;
+  p1.control.policy_dt_s = p10.control.policy_dt_s / p10.control.substeps;
+  p1.control.substeps = 1;
+  BatchSim sim(1, 1, p1);
+  sim.reset(0, p1, level_hover(p10));
+  std::vector<QuadState> out{sim.state(0)};
+  for (int t = 0; t < n_substeps; ++t) {
+    sim.step(cmd(t));
+    out.push_back(sim.state(0));
+  }
+  return out;
+}
+
+Eigen::Vector4d command_at(const QuadParams& p, int n) {  // policy step n's command
+  return Eigen::Vector4d(p.hover_thrust_n() * (1.1 + 0.02 * (n % 5)), 0.4 * std::sin(n), 0.3, -0.2);
+}
+
+// a delay of d substeps that is not a whole policy step (d = 3, 13 with S = 10): exactly the
+// substep-resolution truth, for the applied command and for the observed state
+TEST(Latency, SubstepDelaysMatchTheSubstepTruth) {
+  const QuadParams p = gear_fpv();
+  const int S = p.control.substeps, steps = 8;
+  for (int d : {3, 13}) {
+    // action delay: over substep t the command of step floor((t - d) / S), the reset one before
+    const auto truth = substep_truth(p, steps * S, [&](int t) {
+      return t - d < 0 ? Eigen::Vector4d(p.hover_thrust_n(), 0, 0, 0) : command_at(p, (t - d) / S);
+    });
+    BatchSim sim(1, 1, p);
+    Disturbance dl;
+    dl.action_delay_substeps = d;
+    sim.reset(0, p, level_hover(p), dl);
+    for (int n = 0; n < steps; ++n) {
+      sim.step(command_at(p, n));
+      EXPECT_EQ(sim.state(0).p_w, truth[(n + 1) * S].p_w) << "d = " << d << ", step " << n;
+      EXPECT_EQ(sim.state(0).omega_b, truth[(n + 1) * S].omega_b) << "d = " << d << ", step " << n;
+    }
+    // observation delay: at the end of step k the state of substep k S - d
+    const auto plain = substep_truth(p, steps * S, [&](int t) { return command_at(p, t / S); });
+    BatchSim obs(1, 1, p);
+    Disturbance od;
+    od.observation_delay_substeps = d;
+    obs.reset(0, p, level_hover(p), od);
+    for (int n = 0; n < steps; ++n) {
+      obs.step(command_at(p, n));
+      const int t = std::max(0, (n + 1) * S - d);
+      EXPECT_EQ(obs.observed_state(0).p_w, plain[t].p_w) << "d = " << d << ", step " << n;
+      EXPECT_EQ(obs.observed_state(0).v_w, plain[t].v_w) << "d = " << d << ", step " << n;
+      EXPECT_EQ(obs.observed_state(0).motor_thrust_n, plain[t].motor_thrust_n) << "d = " << d;
+      EXPECT_EQ(obs.state(0).p_w, plain[(n + 1) * S].p_w);
+    }
+  }
 }
 
 TEST(Latency, DelayOutsideTheHistoryIsRefused) {
