@@ -56,6 +56,17 @@ TEST_F(Main, HelpIsReadable) {
   }
 }
 
+// threads that cannot be created (here: 256 thread stacks of 8 MB do not fit a 1.5 GB
+// address space) end with a message and exit 1, not a hang in the pool's constructor
+TEST_F(Main, ThreadsThatCannotStartAreAnErrorNotAHang) {
+  const GearRun r = gear_with("ulimit -v 1500000 && timeout 60 '" + kGear + "'",
+                              "train --variant mlp-backbone --config policies/configs/hover_smoke.json "
+                              "--threads 256 --steps 8192 --out '" + (tmp / "t").string() + "'");
+  EXPECT_EQ(r.rc, 1) << r.err;
+  EXPECT_NE(r.err.find("gear: error: cannot start 256 worker threads"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(tmp / "t" / "policy"));
+}
+
 TEST_F(Main, HelpAndVersionExitZeroRuntimeErrorsOne) {
   EXPECT_EQ(gear("--help").rc, 0);
   EXPECT_EQ(gear("--version").rc, 0);
