@@ -64,6 +64,13 @@ TEST_F(Fly, TrajectoryHoldsEveryRecordedRepetition) {
                              "' --no-video --frames --strip 0 --fps 5 --size 64x48 --out '";
   const GearRun two = gear(render + (tmp / "r2").string() + "' --repetition 2");
   EXPECT_EQ(two.rc, 0) << two.err;
+  EXPECT_TRUE(fs::exists(tmp / "r2" / "frames" / "frame_00000.png"));
+  // a second render into the same folder replaces it whole: no stale frames stay
+  const GearRun strip_only = gear("render --trajectory '" + (out / "trajectory.csv").string() +
+                                  "' --no-video --strip 2 --fps 5 --size 64x48 --out '" + (tmp / "r2").string() + "'");
+  EXPECT_EQ(strip_only.rc, 0) << strip_only.err;
+  EXPECT_FALSE(fs::exists(tmp / "r2" / "frames"));
+  EXPECT_TRUE(fs::exists(tmp / "r2" / "strip.png"));
   const GearRun five = gear(render + (tmp / "r5").string() + "' --repetition 5");
   EXPECT_EQ(five.rc, 1);
   EXPECT_NE(five.err.find("no repetition 5 (it holds 0, 1, 2)"), std::string::npos) << five.err;
