@@ -43,7 +43,7 @@ TrajectorySample sample_of(const EnvCore& core, const physics::QuadState& s, int
 // once, and its tail padded to one panel with copies of its last column.
 // A policy with memory (Policy::memory_dim) gets its columns of mem alongside; the padded
 // columns' memory is a scratch copy.
-constexpr int kPanel = 8;
+constexpr int kPanel = 8, kMaxMemory = 16;
 void act_in_panels(const Policy& policy, const Eigen::Ref<const Eigen::MatrixXf>& o,
                    Eigen::Ref<Eigen::MatrixXf> mem, Eigen::Ref<Eigen::MatrixXf> a) {
   const bool with_memory = mem.rows() > 0;
@@ -59,7 +59,8 @@ void act_in_panels(const Policy& policy, const Eigen::Ref<const Eigen::MatrixXf>
   const Eigen::Index r = n - full;
   Eigen::Matrix<float, obs::kActorDim, kPanel> po;
   Eigen::Matrix<float, obs::kActionDim, kPanel> pa;
-  Eigen::MatrixXf pm(mem.rows(), kPanel);
+  // on the stack: the tail runs every step (Policy memory is a few numbers per env)
+  Eigen::Matrix<float, Eigen::Dynamic, kPanel, 0, kMaxMemory, kPanel> pm(mem.rows(), kPanel);
   po.leftCols(r) = o.rightCols(r);
   if (with_memory) pm.leftCols(r) = mem.rightCols(r);
   for (Eigen::Index j = r; j < kPanel; ++j) {
@@ -82,7 +83,7 @@ EpisodeConditions conditions_of(const EpisodeSpec& spec, const physics::QuadPara
   const physics::Disturbance& w = spec.disturbance;
   c.wind_speed_m_s = w.wind.mean_w.norm();
   c.gust_sigma_m_s = w.wind.gusts == physics::GustModel::none ? 0.0 : w.wind.sigma_m_s;
-  const double step_ms = 1000.0 * nominal.control.policy_dt_s / nominal.control.substeps;
+  const double step_ms = 1000.0 * nominal.control.substep_s();
   c.action_delay_ms = w.action_delay_substeps * step_ms;
   c.observation_delay_ms = w.observation_delay_substeps * step_ms;
   c.bias_p_m = spec.obs_bias.segment<3>(0).norm();
@@ -120,6 +121,9 @@ RunResult run_scenario(const Scenario& sc, const Policy& policy, const RunOption
   std::vector<long long> slot_steps(B, 0);
   Eigen::MatrixXf obs_m = Eigen::MatrixXf::Zero(obs::kActorDim, B);
   Eigen::MatrixXf act_m = Eigen::MatrixXf::Zero(obs::kActionDim, B);
+  if (policy.memory_dim() > kMaxMemory)
+    throw std::invalid_argument("run_scenario: policy memory of " + std::to_string(policy.memory_dim()) +
+                                " numbers per env (at most " + std::to_string(kMaxMemory) + ")");
   Eigen::MatrixXf mem_m = Eigen::MatrixXf::Zero(policy.memory_dim(), B);  // policy memory
   Eigen::Matrix4Xd phys = Eigen::Matrix4Xd::Zero(4, B);
 

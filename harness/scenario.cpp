@@ -41,7 +41,7 @@ EpisodeSpec draw_episode(const Scenario& sc, const physics::QuadParams& nominal,
     w.length_m = sc.wind.length_scale_m;
     if (w.gusts != physics::GustModel::none) w.seed = rng.next();
   }
-  const double step_ms = 1000.0 * nominal.control.policy_dt_s / nominal.control.substeps;
+  const double step_ms = 1000.0 * nominal.control.substep_s();
   auto delay = [&](const CommandRange& r) {
     const int lo = static_cast<int>(std::lround(r.lo / step_ms)), hi = static_cast<int>(std::lround(r.hi / step_ms));
     return lo == hi ? lo : rng.integer(lo, hi);

@@ -376,7 +376,7 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
     const std::string w = "latency";
     rd.keys(n, w, {}, {"action_ms", "observation_ms"});
     const physics::QuadParams nominal = physics::preset(sc.preset);
-    const double step_ms = 1000.0 * nominal.control.policy_dt_s / nominal.control.substeps;
+    const double step_ms = 1000.0 * nominal.control.substep_s();
     auto ms = [&](const char* key) {
       const CommandRange r = rd.range_or_number(n, w, key, 0, physics::kMaxDelaySubsteps * step_ms);
       for (double x : {r.lo, r.hi})

@@ -287,7 +287,7 @@ void BatchSim::reset(int i, const QuadParams& p, const QuadState& s0, const Dist
   if (p.control.substeps != c0.substeps || p.control.policy_dt_s != c0.policy_dt_s)
     throw std::invalid_argument("BatchSim::reset: env " + std::to_string(i) +
                                 ": control.policy_dt_s/substeps must match the batch");
-  const double dt = p.control.policy_dt_s / p.control.substeps;
+  const double dt = p.control.substep_s();
   // everything that can throw before anything of env i changes
   for (int delay : {d.action_delay_substeps, d.observation_delay_substeps})
     if (delay < 0 || delay > kMaxDelaySubsteps)

@@ -31,6 +31,7 @@ struct Control {
   double omega_cmd_max_rad_s = 20.0;                       // |ω_cmd| bound per axis
   double policy_dt_s = 0.01;                               // 100 Hz policy
   int substeps = 10;                                       // 1000 Hz physics + rate loop
+  double substep_s() const { return policy_dt_s / substeps; }  // the physics step
 };
 
 // termination tests done by the simulator itself (task horizon lives in harness/)

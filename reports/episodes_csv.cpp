@@ -1,22 +1,15 @@
 // episodes.csv writer (reports/episodes_csv.h).
 #include "reports/episodes_csv.h"
 
-#include <cstdio>
 #include <sstream>
 
 #include "reports/results_csv.h"
 
 namespace gear::reports {
 namespace {
-
 // ten significant digits: far below any factor or error that matters, and rows stay short
 // (results.csv keeps 17 for the aggregates)
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
-
+std::string num(double v) { return csv_number(v, 10); }
 }  // namespace
 
 std::string episodes_csv(const EvalReport& r) {

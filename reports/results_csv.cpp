@@ -13,15 +13,14 @@ std::string csv_field(const std::string& s) {
   return q + "\"";
 }
 
-namespace {
-
-// enough digits to round-trip a double
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
+std::string csv_number(double v, int digits) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
   return buf;
 }
 
+namespace {
+std::string num(double v) { return csv_number(v); }
 }  // namespace
 
 std::string results_csv(const EvalReport& r) {

@@ -12,5 +12,7 @@ std::string results_csv(const EvalReport& report);
 
 // one CSV field: quoted (RFC 4180) when it holds a comma, quote or line break
 std::string csv_field(const std::string& s);
+// a number with that many significant digits (17: reads back to the same double)
+std::string csv_number(double v, int digits = 17);
 
 }  // namespace gear::reports
