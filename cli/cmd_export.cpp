@@ -4,6 +4,7 @@
 // temporary names and renamed, so a failure leaves --out as it was.
 // gear bench export: compiles the exported header with the system C compiler and measures
 // single-thread actions per second (JSON on the last line).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -19,6 +20,7 @@
 #include "cli/commands.h"
 #include "cli/text_file.h"
 #include "deploy/c_export.h"
+#include "deploy/graph_simplify.h"
 #include "deploy/onnx_export.h"
 #include "harness/sha256.h"
 #include "physics/quad_params.h"
@@ -66,7 +68,7 @@ Exported build_export(const ExportArgs& a) {
   meta.omega_max_rad_s = params.control.omega_cmd_max_rad_s;
   const policies::Graph g = agent->actor_graph();
   Exported e;
-  e.weights = g.weight_count();
+  e.weights = deploy::simplify(g).weight_count();  // what the files hold
   try {
     if (a.format == "c") {
       e.files.emplace_back("gear_policy.h", deploy::c_header(g, meta, &e.footprint));
@@ -143,11 +145,13 @@ int main(int argc, char **argv) {
 
 struct BenchArgs {
   std::string policy, cc = "cc", flags = "-std=c99 -O3 -march=native";
-  double seconds = 2.0;
+  double seconds = 5.0;
+  int repeats = 5;
 };
 
 void run_bench_export(const BenchArgs& b) {
   if (!(b.seconds > 0 && b.seconds <= 600)) throw std::runtime_error("--seconds: give (0, 600]");
+  if (b.repeats < 1 || b.repeats > 100) throw std::runtime_error("--repeats: give 1 to 100");
   ExportArgs a;
   a.policy = b.policy;
   const Exported e = build_export(a);
@@ -167,14 +171,27 @@ void run_bench_export(const BenchArgs& b) {
   }
   const double compile_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const std::string run = exe + " " + std::to_string(b.seconds);
-  FILE* p = popen(run.c_str(), "r");
+  // the machine's other load shows as noise of ±30 % between runs of one binary: the best
+  // of --repeats runs is the kernel's speed, the median what a busy machine gives
+  const std::string run = exe + " " + std::to_string(b.seconds / b.repeats);
+  std::vector<double> rates;
   long calls = 0;
-  double secs = 0, sum = 0;
-  const int got = p ? std::fscanf(p, "%ld %lf %lf", &calls, &secs, &sum) : 0;
-  const int rc = p ? pclose(p) : -1;
+  for (int r = 0; r < b.repeats; ++r) {
+    FILE* p = popen(run.c_str(), "r");
+    long n = 0;
+    double secs = 0, sum = 0;
+    const int got = p ? std::fscanf(p, "%ld %lf %lf", &n, &secs, &sum) : 0;
+    const int rc = p ? pclose(p) : -1;
+    if (got != 3 || rc != 0 || secs <= 0) {
+      fs::remove_all(dir);
+      throw std::runtime_error("the benchmark program failed");
+    }
+    calls += n;
+    rates.push_back(static_cast<double>(n) / secs);
+  }
   fs::remove_all(dir);
-  if (got != 3 || rc != 0 || secs <= 0) throw std::runtime_error("the benchmark program failed");
+  std::sort(rates.begin(), rates.end());
+  const double best = rates.back(), median = rates[rates.size() / 2];
   nlohmann::json j{{"bench", "export"},
                    {"policy", b.policy},
                    {"variant", policies::load_agent(b.policy)->variant()},
@@ -182,13 +199,16 @@ void run_bench_export(const BenchArgs& b) {
                    {"compile_s", compile_s},
                    {"threads", 1},
                    {"calls", calls},
-                   {"actions_per_s", static_cast<double>(calls) / secs},
+                   {"repeats", b.repeats},
+                   {"actions_per_s", best},
+                   {"actions_per_s_median", median},
                    {"weights_floats", e.weights},
                    {"header_const_bytes", e.footprint.weight_bytes},
                    {"stack_bytes", e.footprint.work_floats * 4},
                    {"fits_256KiB_flash", e.footprint.weight_bytes <= 256 * 1024}};
   std::cout << "exported " << j["variant"].get<std::string>() << ": "
-            << static_cast<long long>(j["actions_per_s"].get<double>()) << " actions/s, "
+            << static_cast<long long>(best) << " actions/s (best of " << b.repeats << "; median "
+            << static_cast<long long>(median) << "), "
             << e.footprint.weight_bytes << " bytes of constants\n"
             << j.dump() << "\n";
 }
@@ -213,7 +233,10 @@ void add_bench_export(CLI::App& bench) {
   cmd->add_option("--policy", args->policy, "agent file")->required();
   cmd->add_option("--cc", args->cc, "C compiler")->capture_default_str();
   cmd->add_option("--cflags", args->flags, "compiler flags")->capture_default_str();
-  cmd->add_option("--seconds", args->seconds, "measuring time")->capture_default_str();
+  cmd->add_option("--seconds", args->seconds, "measuring time, all repeats together")
+      ->capture_default_str();
+  cmd->add_option("--repeats", args->repeats, "runs of the program; the best and the median are printed")
+      ->capture_default_str();
   cmd->callback([args] { run_bench_export(*args); });
 }
 

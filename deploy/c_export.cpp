@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "deploy/graph_simplify.h"
 #include "harness/command.h"
 #include "harness/observation.h"
 
@@ -86,7 +87,14 @@ std::string helpers(const std::set<std::string>& used) {
   std::ostringstream o;
   const auto has = [&](const char* n) { return used.count(n) > 0; };
   if (has("dense"))
-    o << "/* y = W x + b, W column-major (out x in). Four columns per pass over y, each y[i]\n"
+    o << "/* acc + a b: fused (one rounding) where <math.h> says the target's fmaf is fast\n"
+         "   (FP_FAST_FMAF, e.g. x86-64 with FMA, Cortex-M4F/M7), else a multiply and an add */\n"
+         "#ifdef FP_FAST_FMAF\n"
+         "#define GEAR_POLICY_MAC_(acc, a, b) fmaf((a), (b), (acc))\n"
+         "#else\n"
+         "#define GEAR_POLICY_MAC_(acc, a, b) ((acc) + (a) * (b))\n"
+         "#endif\n"
+         "/* y = W x + b, W column-major (out x in). Four columns per pass over y, each y[i]\n"
          "   still summed in column order (the same result, bit for bit, as one column at a\n"
          "   time), with a quarter of the loads and stores of y */\n"
          "static void gear_policy_dense_(const float *restrict w, const float *restrict b,\n"
@@ -100,17 +108,17 @@ std::string helpers(const std::set<std::string>& used) {
          "    const float *restrict w1 = w0 + out, *restrict w2 = w1 + out, *restrict w3 = w2 + out;\n"
          "    for (i = 0; i < out; ++i) {\n"
          "      float t = y[i];\n"
-         "      t += w0[i] * x0;\n"
-         "      t += w1[i] * x1;\n"
-         "      t += w2[i] * x2;\n"
-         "      t += w3[i] * x3;\n"
+         "      t = GEAR_POLICY_MAC_(t, w0[i], x0);\n"
+         "      t = GEAR_POLICY_MAC_(t, w1[i], x1);\n"
+         "      t = GEAR_POLICY_MAC_(t, w2[i], x2);\n"
+         "      t = GEAR_POLICY_MAC_(t, w3[i], x3);\n"
          "      y[i] = t;\n"
          "    }\n"
          "  }\n"
          "  for (; j < in; ++j) {\n"
          "    const float xj = x[j];\n"
          "    const float *restrict wj = w + (long)j * out;\n"
-         "    for (i = 0; i < out; ++i) y[i] += wj[i] * xj;\n"
+         "    for (i = 0; i < out; ++i) y[i] = GEAR_POLICY_MAC_(y[i], wj[i], xj);\n"
          "  }\n"
          "}\n";
   if (has("gather"))
@@ -138,24 +146,56 @@ std::string helpers(const std::set<std::string>& used) {
          "  int i;\n"
          "  for (i = 0; i < n; ++i) y[i] = (x[i] + offset) * scale;\n"
          "}\n";
+  if (has("elu") || has("tanh") || has("sigmoid"))
+    o << "/* y = e^(s x) elementwise, without libm: s x = n ln2 + r with |r| <= ln2 / 2, e^r by\n"
+         "   Cephes' degree-6 polynomial, 2^n written into the exponent bits (relative error\n"
+         "   below 1e-7 on [-87, 88]). Three branch-free loops (clamp, polynomial, NaN), so each\n"
+         "   vectorises where the target has SIMD; one fused loop, or a call of expf, keeps the\n"
+         "   compilers we tried scalar. */\n"
+         "static void gear_policy_exp_(const float *restrict x, float s, int n,\n"
+         "                             float *restrict y) {\n"
+         "  int i;\n"
+         "  /* into the normal range; a NaN goes to 88 here (so the conversion to int below\n"
+         "     is defined) and comes back as NaN in the last loop */\n"
+         "  for (i = 0; i < n; ++i) {\n"
+         "    const float c = s * x[i] < 88.0f ? s * x[i] : 88.0f;\n"
+         "    y[i] = c > -87.0f ? c : -87.0f;\n"
+         "  }\n"
+         "  for (i = 0; i < n; ++i) {\n"
+         "    union { float f; int i; } two_k; /* C99: reading the other member reinterprets */\n"
+         "    /* k = round(y log2 e): the sum is positive, so the conversion is a floor */\n"
+         "    const int k = (int)(1.44269504089f * y[i] + 128.5f) - 128;\n"
+         "    const float kf = (float)k;\n"
+         "    const float r = (y[i] - 0.693359375f * kf) + 2.12194440e-4f * kf; /* ln 2 in two parts */\n"
+         "    float p = 1.9875691500e-4f;\n"
+         "    p = p * r + 1.3981999507e-3f;\n"
+         "    p = p * r + 8.3334519073e-3f;\n"
+         "    p = p * r + 4.1665795894e-2f;\n"
+         "    p = p * r + 1.6666665459e-1f;\n"
+         "    p = p * r + 5.0000001201e-1f;\n"
+         "    two_k.i = (k + 127) << 23;\n"
+         "    y[i] = (p * r * r + r + 1.0f) * two_k.f;\n"
+         "  }\n"
+         "  for (i = 0; i < n; ++i) y[i] = x[i] == x[i] ? y[i] : x[i];\n"
+         "}\n";
   if (has("elu"))
     o << "static void gear_policy_elu_(const float *restrict x, int n, float *restrict y) {\n"
          "  int i;\n"
-         "  for (i = 0; i < n; ++i) y[i] = x[i] > 0.0f ? x[i] : expf(x[i]) - 1.0f;\n"
+         "  gear_policy_exp_(x, 1.0f, n, y);\n"
+         "  for (i = 0; i < n; ++i) y[i] = x[i] > 0.0f ? x[i] : y[i] - 1.0f;\n"
          "}\n";
   if (has("tanh"))
     o << "static void gear_policy_tanh_(const float *restrict x, int n, float *restrict y) {\n"
          "  int i;\n"
-         "  /* through expf: glibc's tanhf costs about six expf calls */\n"
-         "  for (i = 0; i < n; ++i) {\n"
-         "    const float t = x[i] > 40.0f ? 80.0f : 2.0f * x[i];\n"
-         "    y[i] = 1.0f - 2.0f / (expf(t) + 1.0f);\n"
-         "  }\n"
+         "  /* through e^2x: glibc's tanhf costs about six expf calls */\n"
+         "  gear_policy_exp_(x, 2.0f, n, y);\n"
+         "  for (i = 0; i < n; ++i) y[i] = 1.0f - 2.0f / (y[i] + 1.0f);\n"
          "}\n";
   if (has("sigmoid"))
     o << "static void gear_policy_sigmoid_(const float *restrict x, int n, float *restrict y) {\n"
          "  int i;\n"
-         "  for (i = 0; i < n; ++i) y[i] = 1.0f / (1.0f + expf(-x[i]));\n"
+         "  gear_policy_exp_(x, -1.0f, n, y);\n"
+         "  for (i = 0; i < n; ++i) y[i] = 1.0f / (1.0f + y[i]);\n"
          "}\n";
   if (has("sqrt"))
     o << "static void gear_policy_sqrt_(const float *restrict x, int n, float *restrict y) {\n"
@@ -207,13 +247,14 @@ std::string c_source(const std::string& header_name) {
          "\"\n";
 }
 
-std::string c_header(const Graph& g, const ExportMeta& meta, CFootprint* footprint) {
-  const auto& nodes = g.nodes();
-  if (g.size(0) != obs::kActorDim || g.size(g.output()) != obs::kActionDim)
-    throw std::invalid_argument("c export: the graph maps " + std::to_string(g.size(0)) + " to " +
-                                std::to_string(g.size(g.output())) + " values, expected " +
-                                std::to_string(obs::kActorDim) + " to " +
+std::string c_header(const Graph& traced, const ExportMeta& meta, CFootprint* footprint) {
+  if (traced.size(0) != obs::kActorDim || traced.size(traced.output()) != obs::kActionDim)
+    throw std::invalid_argument("c export: the graph maps " + std::to_string(traced.size(0)) +
+                                " to " + std::to_string(traced.size(traced.output())) +
+                                " values, expected " + std::to_string(obs::kActorDim) + " to " +
                                 std::to_string(obs::kActionDim));
+  const Graph g = simplify(traced);
+  const auto& nodes = g.nodes();
   const int N = static_cast<int>(nodes.size());
   // last use of every node; the output lives to the end
   std::vector<int> last(static_cast<size_t>(N), -1);

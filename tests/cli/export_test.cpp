@@ -53,11 +53,14 @@ TEST_F(Export, OnnxFileIsWritten) {
 }
 
 TEST_F(Export, BenchCompilesAndCountsActions) {
-  const auto r = gear("bench export --policy " + kGearPolicy + " --seconds 0.2");
+  const auto r = gear("bench export --policy " + kGearPolicy + " --seconds 0.3 --repeats 3");
   ASSERT_EQ(r.rc, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out.substr(r.out.rfind('{')));
   EXPECT_EQ(j.at("variant"), "emlp-multihead-film");
-  EXPECT_GT(j.at("actions_per_s").get<double>(), 0);
+  EXPECT_EQ(j.at("repeats"), 3);
+  EXPECT_GT(j.at("actions_per_s_median").get<double>(), 0);
+  EXPECT_GE(j.at("actions_per_s").get<double>(), j.at("actions_per_s_median").get<double>());
+  EXPECT_EQ(gear("bench export --policy " + kGearPolicy + " --repeats 0").rc, 1);
   EXPECT_GT(j.at("header_const_bytes").get<long long>(), 4 * 1000);
 }
 

@@ -60,20 +60,30 @@ TEST(CExport, HeaderCompilesAsC99AndReproducesTheAgent) {
     write_floats(dir / "obs.bin", o);
     std::string log;
     const std::string d = dir.string();
-    ASSERT_EQ(shell("cc -std=c99 -pedantic -Wall -Wextra -Werror -O2 -o " + d + "/driver " + d +
-                        "/driver.c " + d + "/gear_policy.c -lm",
-                    &log),
-              0)
-        << log;
-    ASSERT_EQ(shell(d + "/driver " + d + "/obs.bin " + d + "/mean.bin " + d + "/ctbr.bin", &log), 0)
-        << log;
-    const Eigen::MatrixXf got = read_floats(dir / "mean.bin", obs::kActionDim, static_cast<int>(o.cols()));
-    const Eigen::MatrixXf ctbr = read_floats(dir / "ctbr.bin", obs::kActionDim, static_cast<int>(o.cols()));
     Eigen::MatrixXf want(obs::kActionDim, o.cols());
     c.agent->act_mean(o, want);
-    EXPECT_LE((got - want).cwiseAbs().maxCoeff(), 1e-5f);
-    std::cout << c.name << ": max |C - gear| = " << (got - want).cwiseAbs().maxCoeff() << "\n";
     EXPECT_GT(want.cwiseAbs().maxCoeff(), 1e-2f);
+    // the portable build (multiply and add) and the benchmark's (fmaf where FP_FAST_FMAF,
+    // vectorised); the CTBR checks below read the last one
+    Eigen::MatrixXf ctbr;
+    static const char* const kFlags[] = {"-std=c99 -pedantic -Wall -Wextra -Werror -O2",
+                                         "-std=c99 -pedantic -Wall -Wextra -Werror -O3 -march=native"};
+    for (const char* flags : kFlags) {
+      SCOPED_TRACE(flags);
+      ASSERT_EQ(shell(std::string("cc ") + flags + " -o " + d + "/driver " + d + "/driver.c " + d +
+                          "/gear_policy.c -lm",
+                      &log),
+                0)
+          << log;
+      ASSERT_EQ(shell(d + "/driver " + d + "/obs.bin " + d + "/mean.bin " + d + "/ctbr.bin", &log),
+                0)
+          << log;
+      const Eigen::MatrixXf got = read_floats(dir / "mean.bin", obs::kActionDim, static_cast<int>(o.cols()));
+      ctbr = read_floats(dir / "ctbr.bin", obs::kActionDim, static_cast<int>(o.cols()));
+      EXPECT_LE((got - want).cwiseAbs().maxCoeff(), 1e-5f);
+      std::cout << c.name << " (" << flags << "): max |C - gear| = "
+                << (got - want).cwiseAbs().maxCoeff() << "\n";
+    }
     // CTBR: clip, then thrust (a0 + 1)/2 · f_max and rates a · ω_max
     const Eigen::MatrixXf a = want.cwiseMax(-1.0f).cwiseMin(1.0f);
     for (Eigen::Index j = 0; j < o.cols(); ++j) {
@@ -83,9 +93,10 @@ TEST(CExport, HeaderCompilesAsC99AndReproducesTheAgent) {
     }
     // the arena holds what is live, less than one slot per node
     long long all = 0;
-    for (const auto& n : c.agent->actor_graph().nodes()) all += n.size;
+    const policies::Graph traced = c.agent->actor_graph();
+    for (const auto& n : traced.nodes()) all += n.size;
     EXPECT_LT(fp.work_floats, all);
-    EXPECT_GT(fp.weight_bytes, 4 * c.agent->actor_graph().weight_count() / 2);
+    EXPECT_GT(fp.weight_bytes, 4 * traced.weight_count() / 2);
     fs::remove_all(dir);
   }
 }
