@@ -152,6 +152,11 @@ std::string helpers(const std::set<std::string>& used) {
          "   below 1e-7 on [-87, 88]). Three branch-free loops (clamp, polynomial, NaN), so each\n"
          "   vectorises where the target has SIMD; one fused loop, or a call of expf, keeps the\n"
          "   compilers we tried scalar. */\n"
+         "/* the exponent-bit step needs a 32-bit int and IEEE binary32 floats: a target\n"
+         "   without them fails to compile here instead of computing nonsense */\n"
+         "typedef char gear_policy_needs_binary32_and_32_bit_int_[\n"
+         "    (sizeof(int) == sizeof(float) && INT_MAX >= 2147483647 && FLT_RADIX == 2 &&\n"
+         "     FLT_MANT_DIG == 24 && FLT_MAX_EXP == 128) ? 1 : -1];\n"
          "static void gear_policy_exp_(const float *restrict x, float s, int n,\n"
          "                             float *restrict y) {\n"
          "  int i;\n"
@@ -247,13 +252,14 @@ std::string c_source(const std::string& header_name) {
          "\"\n";
 }
 
-std::string c_header(const Graph& traced, const ExportMeta& meta, CFootprint* footprint) {
+std::string c_header(const Graph& traced, const ExportMeta& meta, CFootprint* footprint,
+                     bool simplify_first) {
   if (traced.size(0) != obs::kActorDim || traced.size(traced.output()) != obs::kActionDim)
     throw std::invalid_argument("c export: the graph maps " + std::to_string(traced.size(0)) +
                                 " to " + std::to_string(traced.size(traced.output())) +
                                 " values, expected " + std::to_string(obs::kActorDim) + " to " +
                                 std::to_string(obs::kActionDim));
-  const Graph g = simplify(traced);
+  const Graph g = simplify_first ? simplify(traced) : traced;
   const auto& nodes = g.nodes();
   const int N = static_cast<int>(nodes.size());
   // last use of every node; the output lives to the end
@@ -373,8 +379,9 @@ std::string c_header(const Graph& traced, const ExportMeta& meta, CFootprint* fo
     << " *\n"
     << " * Call gear_policy_act() at " << meta.rate_hz << " Hz with the state estimate as below; it\n"
     << " * returns collective thrust and body rates for the flight controller's rate loop (the\n"
-    << " * motor mixing is the controller's). C99, needs only <math.h> (link -lm); no heap, no\n"
-    << " * mutable globals, reentrant; " << work * 4 << " bytes of stack, " << bytes
+    << " * motor mixing is the controller's). C99, needs only <math.h> (link -lm) and the\n"
+    << " * freestanding <float.h> and <limits.h>; no heap, no mutable globals, reentrant;\n"
+    << " * " << work * 4 << " bytes of stack, " << bytes
     << " bytes of constant data.\n"
     << " * In exactly one .c file: #define GEAR_POLICY_IMPLEMENTATION, then #include this file.\n"
     << " *\n";
@@ -406,7 +413,7 @@ std::string c_header(const Graph& traced, const ExportMeta& meta, CFootprint* fo
     << "const char *gear_policy_variant(void);\n"
     << "const char *gear_policy_source_sha256(void);\n\n"
     << "#ifdef __cplusplus\n}\n#endif\n#endif /* GEAR_POLICY_H */\n\n"
-    << "#ifdef GEAR_POLICY_IMPLEMENTATION\n#include <math.h>\n\n"
+    << "#ifdef GEAR_POLICY_IMPLEMENTATION\n#include <float.h>\n#include <limits.h>\n#include <math.h>\n\n"
     << data.str() << "\n"
     << helpers(used) << "\n"
     << "void gear_policy_mean(const float obs[GEAR_POLICY_OBS_DIM],\n"

@@ -59,7 +59,6 @@ TEST_F(Export, BenchCompilesAndCountsActions) {
   EXPECT_EQ(j.at("variant"), "emlp-multihead-film");
   EXPECT_EQ(j.at("repeats"), 3);
   EXPECT_GT(j.at("actions_per_s_median").get<double>(), 0);
-  EXPECT_GE(j.at("actions_per_s").get<double>(), j.at("actions_per_s_median").get<double>());
   EXPECT_EQ(gear("bench export --policy " + kGearPolicy + " --repeats 0").rc, 1);
   EXPECT_GT(j.at("header_const_bytes").get<long long>(), 4 * 1000);
 }

@@ -10,6 +10,8 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
+#include <vector>
 
 #include "harness/observation.h"
 #include "tests/deploy/export_test_util.h"
@@ -18,6 +20,7 @@ namespace gear::deploy {
 namespace {
 
 namespace obs = harness::obs;
+using policies::GraphOp;
 
 // reads N observations from argv[1], writes the means to argv[2] and the CTBR to argv[3]
 const char* kDriver = R"(#include <stdio.h>
@@ -99,6 +102,79 @@ TEST(CExport, HeaderCompilesAsC99AndReproducesTheAgent) {
     EXPECT_GT(fp.weight_bytes, 4 * traced.weight_count() / 2);
     fs::remove_all(dir);
   }
+}
+
+// compiles dir/gear_policy.h with the driver at the given flags and returns the means for o
+Eigen::MatrixXf run_header(const fs::path& dir, const Eigen::MatrixXf& o, const std::string& flags) {
+  const std::string d = dir.string();
+  std::ofstream(dir / "gear_policy.c") << c_source("gear_policy.h");
+  std::ofstream(dir / "driver.c") << kDriver;
+  write_floats(dir / "obs.bin", o);
+  std::string log;
+  EXPECT_EQ(shell("cc " + flags + " -o " + d + "/driver " + d + "/driver.c " + d + "/gear_policy.c -lm", &log), 0)
+      << log;
+  EXPECT_EQ(shell(d + "/driver " + d + "/obs.bin " + d + "/mean.bin " + d + "/ctbr.bin", &log), 0) << log;
+  return read_floats(dir / "mean.bin", obs::kActionDim, static_cast<int>(o.cols()));
+}
+
+// the simplified graph's header computes the traced graph's numbers, bit for bit (the sign
+// of a zero aside: an identity affine turns -0 into +0), with either build
+TEST(CExport, SimplifiedHeaderGivesTheTracedHeadersNumbers) {
+  const Eigen::MatrixXf& o = recorded_observations();
+  for (auto& c : export_cases()) {
+    SCOPED_TRACE(c.name);
+    const ExportMeta meta = test_meta(*c.agent);
+    const policies::Graph g = c.agent->actor_graph();
+    for (const std::string flags : {"-std=c99 -O2", "-std=c99 -O3 -march=native"}) {
+      SCOPED_TRACE(flags);
+      const fs::path a = scratch_dir("exact_a_" + c.name), b = scratch_dir("exact_b_" + c.name);
+      std::ofstream(a / "gear_policy.h") << c_header(g, meta, nullptr, true);
+      std::ofstream(b / "gear_policy.h") << c_header(g, meta, nullptr, false);
+      const Eigen::MatrixXf x = run_header(a, o, flags), y = run_header(b, o, flags);
+      ASSERT_EQ(x.size(), y.size());
+      long long differ = 0;
+      for (Eigen::Index i = 0; i < x.size(); ++i) differ += !(x.data()[i] == y.data()[i]);
+      EXPECT_EQ(differ, 0);
+      fs::remove_all(a);
+      fs::remove_all(b);
+    }
+  }
+}
+
+// the libm-free exponential behind elu, tanh and sigmoid, at the edges of its range: NaN
+// passes through, ±inf and huge arguments saturate, tiny ones keep their precision
+TEST(CExport, ActivationsAtTheEdgesMatchTheInterpreter) {
+  const float inf = std::numeric_limits<float>::infinity();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const std::vector<float> values = {nan, inf, -inf, 1e30f, -1e30f, 200.0f, -200.0f, 88.5f, -87.5f,
+                                     30.0f, -30.0f, 1.0f, -1.0f, 1e-3f, -1e-3f, 1e-30f, 0.0f};
+  policies::Graph g(obs::kActorDim);
+  const int x = g.rows(0, 0, 4);
+  g.set_output(g.add(g.add(g.unary(GraphOp::elu, x), g.unary(GraphOp::tanh, x)),
+                     g.affine(g.unary(GraphOp::sigmoid, x), 0.0f, 1000.0f)));
+  Eigen::MatrixXf o = Eigen::MatrixXf::Zero(obs::kActorDim, static_cast<Eigen::Index>(values.size()));
+  for (size_t j = 0; j < values.size(); ++j)
+    for (int i = 0; i < 4; ++i) o(i, static_cast<Eigen::Index>(j)) = values[(j + static_cast<size_t>(i)) % values.size()];
+  const fs::path dir = scratch_dir("edges");
+  std::ofstream(dir / "gear_policy.h") << c_header(g, ExportMeta{}, nullptr);
+  for (const std::string flags : {"-std=c99 -O2", "-std=c99 -O3 -march=native"}) {
+    SCOPED_TRACE(flags);
+    const Eigen::MatrixXf got = run_header(dir, o, flags);
+    for (Eigen::Index j = 0; j < o.cols(); ++j) {
+      const Eigen::VectorXf want = g.run(o.col(j));
+      for (int i = 0; i < 4; ++i) {
+        SCOPED_TRACE("input " + std::to_string(o(i, j)));
+        if (std::isnan(want(i))) {
+          EXPECT_TRUE(std::isnan(got(i, j)));
+        } else if (std::isinf(want(i))) {
+          EXPECT_EQ(got(i, j), want(i));
+        } else {
+          EXPECT_NEAR(got(i, j), want(i), 1e-6f * (1.0f + std::abs(want(i))));
+        }
+      }
+    }
+  }
+  fs::remove_all(dir);
 }
 
 TEST(CExport, HeaderCarriesProvenanceAndLayout) {
