@@ -1,6 +1,6 @@
 // gear ablate: the Table I campaign (policies/campaign.h).
-//   gear ablate train --campaign FILE  trains every (variant, seed) whose policy is missing,
-//     one after the other, in a resumable run directory under the campaign's work_dir; a
+//   gear ablate train --campaign FILE [--variant V ...]  trains every (variant, seed) whose
+//     policy is missing (of the named variants only, with --variant), one after the other, in a resumable run directory under the campaign's work_dir; a
 //     finished run is published to <policies_dir>/<variant>/seed<S>/ (policy, config.json,
 //     train_log.csv, curves/, TRAINING.md). A killed campaign continues, on the next call,
 //     from the checkpoint of the run it was in.
@@ -142,6 +142,7 @@ void publish(const policies::Campaign& c, const policies::CampaignRun& r) {
 
 struct AblateTrainArgs {
   std::string campaign;
+  std::vector<std::string> variants;  // --variant: only these of the campaign's (default all)
   int max_runs = 0;  // 0: all missing
   bool dry_run = false;
 };
@@ -156,18 +157,26 @@ std::string fmt_duration(double s) {
 
 void run_ablate_train(const AblateTrainArgs& a) {
   const policies::Campaign c = load_campaign_checked(a.campaign);
+  for (const auto& v : a.variants)
+    if (std::find(c.variants.begin(), c.variants.end(), v) == c.variants.end())
+      throw std::runtime_error("--variant " + v + ": not a variant of " + c.path);
   const std::vector<policies::CampaignRun> runs = c.runs();
   std::vector<policies::CampaignRun> todo;
   std::vector<double> done_wall;  // recorded wall time of every finished run (for the ETA)
   for (const auto& r : runs) {
     if (fs::is_regular_file(fs::path(c.policy_dir(r)) / "policy")) {
       done_wall.push_back(cost_of(fs::path(c.policy_dir(r)) / "train_log.csv").wall_s);
-    } else {
+    } else if (a.variants.empty() ||
+               std::find(a.variants.begin(), a.variants.end(), r.variant) != a.variants.end()) {
       todo.push_back(r);
     }
   }
-  std::printf("ablate: %s: %zu runs (%zu variants x %zu seeds), %zu done, %zu to train\n", c.path.c_str(),
-              runs.size(), c.variants.size(), c.seeds.size(), runs.size() - todo.size(), todo.size());
+  const std::size_t done = static_cast<std::size_t>(done_wall.size());
+  std::printf("ablate: %s: %zu runs (%zu variants x %zu seeds), %zu done, %zu to train", c.path.c_str(),
+              runs.size(), c.variants.size(), c.seeds.size(), done, todo.size());
+  if (runs.size() - done > todo.size())
+    std::printf(" (%zu left out by --variant)", runs.size() - done - todo.size());
+  std::printf("\n");
   for (const auto& r : todo) {
     const bool started = fs::exists(fs::path(c.work_run_dir(r)) / "config.json");
     std::printf("  %-24s seed %-4llu %s\n", r.variant.c_str(), static_cast<unsigned long long>(r.seed),
@@ -316,6 +325,7 @@ void add_ablate(CLI::App& app) {
   auto t = std::make_shared<AblateTrainArgs>();
   auto* train = ablate->add_subcommand("train", "train every (variant, seed) of the campaign whose policy is missing");
   train->add_option("--campaign", t->campaign, "campaign JSON (e.g. campaigns/table1.json)")->required();
+  train->add_option("--variant", t->variants, "train only this variant of the campaign (repeatable; default all)");
   train->add_option("--max-runs", t->max_runs, "stop after this many runs (default: all)")->check(CLI::PositiveNumber);
   train->add_flag("--dry-run", t->dry_run, "list the runs to do and stop");
   train->callback([t] { run_ablate_train(*t); });

@@ -19,6 +19,14 @@ class Ablate : public GearCli {
 
 TEST_F(Ablate, TrainsWhatIsMissingResumesAndEvaluatesAcrossSeeds) {
   const fs::path c = campaign();
+  // --variant narrows the list; a name the campaign does not hold is refused
+  const GearRun only = gear("ablate train --campaign '" + c.string() + "' --variant emlp-multihead-film --dry-run");
+  ASSERT_EQ(only.rc, 0) << only.err;
+  EXPECT_NE(only.out.find("0 done, 2 to train (2 left out by --variant)"), std::string::npos) << only.out;
+  EXPECT_EQ(only.out.find("  mlp-multihead-film"), std::string::npos) << only.out;
+  const GearRun other = gear("ablate train --campaign '" + c.string() + "' --variant mlp-film --dry-run");
+  EXPECT_EQ(other.rc, 1);
+  EXPECT_NE(other.err.find("--variant mlp-film: not a variant of"), std::string::npos) << other.err;
   const GearRun first = gear("ablate train --campaign '" + c.string() + "' --max-runs 1");
   ASSERT_EQ(first.rc, 0) << first.err;
   EXPECT_NE(first.out.find("4 runs (2 variants x 2 seeds), 0 done, 4 to train"), std::string::npos) << first.out;
