@@ -394,11 +394,22 @@ void run_check(EvalArgs a, const CheckArgs& c) {
     std::printf("updated %s from this run\n", c.baseline.c_str());
     return;
   }
-  if (failed > 0)
-    throw std::runtime_error("regression check failed: " + std::to_string(failed) + " of " +
-                             std::to_string(verdicts.size()) +
-                             " baseline entries below their Wilson floor (see " + a.out +
-                             "/check.json)");
+  if (failed > 0) {
+    // a deleted or renamed policy fails as such, not as a success rate below its floor
+    int gone = 0;
+    for (const auto& v : verdicts)
+      gone += !v.pass && std::find(missing.begin(), missing.end(), v.base.policy) != missing.end();
+    std::string why;
+    if (failed > gone)
+      why = std::to_string(failed - gone) + " of " + std::to_string(verdicts.size()) +
+            " baseline entries below their Wilson floor";
+    if (!missing.empty()) {
+      why += std::string(why.empty() ? "" : "; ") + std::to_string(gone) + " entries of " +
+             std::to_string(missing.size()) + " missing policy file(s):";
+      for (const auto& p : missing) why += " " + p;
+    }
+    throw std::runtime_error("regression check failed: " + why + " (see " + a.out + "/check.json)");
+  }
   std::printf("regression check passed (%zu entries)\n", verdicts.size());
 }
 

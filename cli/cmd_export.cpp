@@ -83,7 +83,9 @@ Exported build_export(const ExportArgs& a) {
 }
 
 void write_export(const ExportArgs& a, const Exported& e) {
-  fs::create_directories(a.out);
+  std::error_code ec;
+  fs::create_directories(a.out, ec);
+  if (ec) throw std::runtime_error("--out " + a.out + ": cannot create the directory (" + ec.message() + ")");
   std::vector<std::pair<fs::path, fs::path>> moves;
   for (const auto& [name, text] : e.files) {
     const fs::path final_path = fs::path(a.out) / name;

@@ -391,6 +391,23 @@ TEST_F(Eval, CheckPassesOnTheCommittedBaselineAndFailsBelowIt) {
   r = gear("check --baseline '" + swapped.string() + "' --no-plots --out '" + (tmp / "swap").string() + "'");
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.out.find(first + ": a different policy file than the baseline's"), std::string::npos) << r.out;
+
+  // a policy file that disappeared fails as missing, named, not as a low success rate
+  const std::string gone = (tmp / "gone" / "policy").string();
+  const json m = {{"format", "gear-baseline"},
+                  {"version", 1},
+                  {"scenarios", {kSrc + "/scenarios/smoke/hover.json"}},
+                  {"policies", {"geometric", gone}},
+                  {"entries",
+                   {{{"policy", "geometric"}, {"task", "hover"}, {"split", "all"}, {"episodes", 64}, {"successes", 0}},
+                    {{"policy", gone}, {"task", "hover"}, {"split", "all"}, {"episodes", 64}, {"successes", 60}}}}};
+  const fs::path missing = tmp / "missing_baseline.json";
+  std::ofstream(missing) << m.dump(2);
+  r = gear("check --baseline '" + missing.string() + "' --no-plots --out '" + (tmp / "gone_out").string() + "'");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.out.find(gone + ": policy file missing"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("1 entries of 1 missing policy file(s): " + gone), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("Wilson floor"), std::string::npos) << r.err;  // geometric passes
 }
 
 }  // namespace

@@ -71,6 +71,7 @@ TEST_F(Export, BadInputWritesNothing) {
        {"--policy nope.policy --out " + out.string(), "--policy " + (tmp / "corrupt.policy").string() + " --out " + out.string(),
         "--policy " + kGearPolicy + " --format tflite --out " + out.string(),
         "--policy " + kGearPolicy + " --out " + (tmp / "file").string(),
+        "--policy " + kGearPolicy + " --out " + (tmp / "file" / "sub").string(),
         "--policy " + kGearPolicy + " --airframe boat --out " + out.string()}) {
     SCOPED_TRACE(args);
     const auto r = gear("export " + args);
@@ -80,6 +81,10 @@ TEST_F(Export, BadInputWritesNothing) {
     EXPECT_FALSE(fs::exists(out));
     EXPECT_EQ(slurp(tmp / "file"), "x");
   }
+  const auto sub = gear("export --policy " + kGearPolicy + " --out " + (tmp / "file" / "sub").string());
+  EXPECT_NE(sub.err.find("--out " + (tmp / "file" / "sub").string() + ": cannot create the directory"),
+            std::string::npos)
+      << sub.err;
   const auto r = gear("eval --policy c:" + (tmp / "file").string() +
                       " --scenario scenarios/smoke/hover.json --out " + out.string());
   EXPECT_EQ(r.rc, 1);
