@@ -143,6 +143,7 @@ void publish(const policies::Campaign& c, const policies::CampaignRun& r) {
 struct AblateTrainArgs {
   std::string campaign;
   std::vector<std::string> variants;  // --variant: only these of the campaign's (default all)
+  int snapshots = 0;  // --snapshots K for the runs this call starts (resumed runs keep theirs)
   int max_runs = 0;  // 0: all missing
   bool dry_run = false;
 };
@@ -206,6 +207,7 @@ void run_ablate_train(const AblateTrainArgs& a) {
       t.config = c.recipe;
       t.seed = static_cast<long long>(r.seed);
       t.threads = c.threads;
+      t.snapshots = a.snapshots;
     }
     const auto t0 = std::chrono::steady_clock::now();
     std::printf("%sablate: run %d/%d: %s seed %llu (%s)\n", tag.c_str(), i + 1, n, r.variant.c_str(),
@@ -327,6 +329,9 @@ void add_ablate(CLI::App& app) {
   train->add_option("--campaign", t->campaign, "campaign JSON (e.g. campaigns/table1.json)")->required();
   train->add_option("--variant", t->variants, "train only this variant of the campaign (repeatable; default all)");
   train->add_option("--max-runs", t->max_runs, "stop after this many runs (default: all)")->check(CLI::PositiveNumber);
+  train->add_option("--snapshots", t->snapshots,
+                    "K policy snapshots over each run this call starts, kept in work_dir (gear quality reads them)")
+      ->check(CLI::Range(1, 100));
   train->add_flag("--dry-run", t->dry_run, "list the runs to do and stop");
   train->callback([t] { run_ablate_train(*t); });
 

@@ -27,8 +27,11 @@ TEST_F(Ablate, TrainsWhatIsMissingResumesAndEvaluatesAcrossSeeds) {
   const GearRun other = gear("ablate train --campaign '" + c.string() + "' --variant mlp-film --dry-run");
   EXPECT_EQ(other.rc, 1);
   EXPECT_NE(other.err.find("--variant mlp-film: not a variant of"), std::string::npos) << other.err;
-  const GearRun first = gear("ablate train --campaign '" + c.string() + "' --max-runs 1");
+  const GearRun first = gear("ablate train --campaign '" + c.string() + "' --max-runs 1 --snapshots 2");
   ASSERT_EQ(first.rc, 0) << first.err;
+  for (const char* f : {"snap1.policy", "snap2.policy"})  // kept in the work folder, not published
+    EXPECT_TRUE(fs::exists(tmp / "work/mlp-multihead-film/seed1/snapshots" / f)) << f;
+  EXPECT_FALSE(fs::exists(tmp / "policies/mlp-multihead-film/seed1/snapshots"));
   EXPECT_NE(first.out.find("4 runs (2 variants x 2 seeds), 0 done, 4 to train"), std::string::npos) << first.out;
   EXPECT_NE(first.out.find("3 runs left, ETA"), std::string::npos) << first.out;
   const fs::path p1 = tmp / "policies/mlp-multihead-film/seed1";  // seed-major: first variant, first seed

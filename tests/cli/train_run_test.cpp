@@ -92,6 +92,12 @@ TEST_F(TrainStages, RunsEachStageFromThePreviousPolicy) {
   EXPECT_EQ(json::parse(slurp(a / "snapshots/snap2.json")).at("steps"), 16384);
   EXPECT_EQ(slurp(a / "snapshots/snap2.policy"), slurp(a / "policy"));
   EXPECT_EQ(slurp(a / "snapshots/snap1.policy"), slurp(a / "stages/0-base/policy"));
+
+  // snapshots are passive: the same run without them gives the same rows and policy
+  const fs::path n = tmp / "no_snapshots";
+  ASSERT_EQ(train(recipe(), n, "--seed 3").rc, 0);
+  EXPECT_EQ(deterministic_rows(n / "train_log.csv"), deterministic_rows(a / "train_log.csv"));
+  EXPECT_EQ(slurp(n / "policy"), slurp(a / "policy"));
 }
 
 TEST_F(TrainStages, ResumeAcrossAndInsideStagesGivesTheUninterruptedRows) {
