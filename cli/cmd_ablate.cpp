@@ -101,7 +101,9 @@ std::string training_md(const policies::Campaign& c, const policies::CampaignRun
      << "), the same for every variant, at git revision " << rec.value("git_rev", std::string("?")) << ":\n\n"
      << "```bash\nbuild/gear ablate train --campaign " << c.path << "\n# which runs, for this policy:\n"
      << "build/gear train --variant " << r.variant << " --config " << c.recipe << " --seed " << r.seed
-     << " --threads " << c.threads << " --out " << c.work_run_dir(r) << "\n```\n\n";
+     << " --threads " << c.threads
+     << (rec.value("snapshots", 0) > 0 ? " --snapshots " + std::to_string(rec.value("snapshots", 0)) : std::string())
+     << " --out " << c.work_run_dir(r) << "\n```\n\n";
   std::snprintf(buf, sizeof buf,
                 "- Compute: %lld env steps, %lld iterations, %.0f s of training wall time (last `train_log.csv` "
                 "row), %.0f CPU seconds, log `sps` median %.0f, on %d threads of a %u-core machine.\n",

@@ -32,6 +32,8 @@ TEST_F(Ablate, TrainsWhatIsMissingResumesAndEvaluatesAcrossSeeds) {
   for (const char* f : {"snap1.policy", "snap2.policy"})  // kept in the work folder, not published
     EXPECT_TRUE(fs::exists(tmp / "work/mlp-multihead-film/seed1/snapshots" / f)) << f;
   EXPECT_FALSE(fs::exists(tmp / "policies/mlp-multihead-film/seed1/snapshots"));
+  EXPECT_NE(slurp(tmp / "policies/mlp-multihead-film/seed1/TRAINING.md").find("--seed 1 --threads 1 --snapshots 2 --out"),
+            std::string::npos);
   EXPECT_NE(first.out.find("4 runs (2 variants x 2 seeds), 0 done, 4 to train"), std::string::npos) << first.out;
   EXPECT_NE(first.out.find("3 runs left, ETA"), std::string::npos) << first.out;
   const fs::path p1 = tmp / "policies/mlp-multihead-film/seed1";  // seed-major: first variant, first seed
