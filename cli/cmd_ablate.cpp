@@ -1,6 +1,7 @@
 // gear ablate: the Table I campaign (policies/campaign.h).
-//   gear ablate train --campaign FILE [--variant V ...]  trains every (variant, seed) whose
-//     policy is missing (of the named variants only, with --variant), one after the other, in a resumable run directory under the campaign's work_dir; a
+//   gear ablate train --campaign FILE [--variant V ...] [--snapshots K]  trains every
+//     (variant, seed) whose policy is missing (of the named variants only, with --variant),
+//     one after the other, in a resumable run directory under the campaign's work_dir; a
 //     finished run is published to <policies_dir>/<variant>/seed<S>/ (policy, config.json,
 //     train_log.csv, curves/, TRAINING.md). A killed campaign continues, on the next call,
 //     from the checkpoint of the run it was in.
