@@ -66,9 +66,10 @@ Exported build_export(const ExportArgs& a) {
   meta.airframe = a.airframe;
   meta.f_max_total_n = params.f_max_total_n();
   meta.omega_max_rad_s = params.control.omega_cmd_max_rad_s;
-  const policies::Graph g = agent->actor_graph();
+  // the traced actor, rewritten exactly (deploy/graph_simplify.h): what both formats write
+  const policies::Graph g = deploy::simplify(agent->actor_graph());
   Exported e;
-  e.weights = deploy::simplify(g).weight_count();  // what the files hold
+  e.weights = g.weight_count();
   try {
     if (a.format == "c") {
       e.files.emplace_back("gear_policy.h", deploy::c_header(g, meta, &e.footprint));

@@ -11,7 +11,6 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "deploy/graph_simplify.h"
 #include "harness/command.h"
 #include "harness/observation.h"
 
@@ -252,14 +251,12 @@ std::string c_source(const std::string& header_name) {
          "\"\n";
 }
 
-std::string c_header(const Graph& traced, const ExportMeta& meta, CFootprint* footprint,
-                     bool simplify_first) {
-  if (traced.size(0) != obs::kActorDim || traced.size(traced.output()) != obs::kActionDim)
-    throw std::invalid_argument("c export: the graph maps " + std::to_string(traced.size(0)) +
-                                " to " + std::to_string(traced.size(traced.output())) +
-                                " values, expected " + std::to_string(obs::kActorDim) + " to " +
+std::string c_header(const Graph& g, const ExportMeta& meta, CFootprint* footprint) {
+  if (g.size(0) != obs::kActorDim || g.size(g.output()) != obs::kActionDim)
+    throw std::invalid_argument("c export: the graph maps " + std::to_string(g.size(0)) + " to " +
+                                std::to_string(g.size(g.output())) + " values, expected " +
+                                std::to_string(obs::kActorDim) + " to " +
                                 std::to_string(obs::kActionDim));
-  const Graph g = simplify_first ? simplify(traced) : traced;
   const auto& nodes = g.nodes();
   const int N = static_cast<int>(nodes.size());
   // last use of every node; the output lives to the end

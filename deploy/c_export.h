@@ -1,5 +1,6 @@
 // The actor as one dependency-free C99 header (only <math.h>, and the freestanding <float.h>
-// and <limits.h>): the graph simplified exactly (graph_simplify.h), weights as static const
+// and <limits.h>) of the graph it is given (gear export passes it through graph_simplify.h
+// first): weights as static const
 // arrays, one work arena on the stack whose slots are reused once a value is dead, no heap
 // and no mutable globals. Functions are compiled where GEAR_POLICY_IMPLEMENTATION is
 // defined before the include (c_source() is such a file), declared everywhere else.
@@ -17,10 +18,8 @@ struct CFootprint {
   long long work_floats = 0;   // stack arena of one call
 };
 
-// throws std::invalid_argument on a graph that is not 27 → 4 or holds a non-finite weight;
-// simplify = false writes the traced graph as it is (the tests compare the two)
-std::string c_header(const policies::Graph& g, const ExportMeta& meta, CFootprint* footprint,
-                     bool simplify = true);
+// throws std::invalid_argument on a graph that is not 27 → 4 or holds a non-finite weight
+std::string c_header(const policies::Graph& g, const ExportMeta& meta, CFootprint* footprint);
 // the translation unit that compiles the implementation: includes header_name
 std::string c_source(const std::string& header_name);
 

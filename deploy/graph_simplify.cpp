@@ -95,7 +95,7 @@ Graph simplify(const Graph& graph) {
     long long rows = 0;
     bool gathers_only = !readers[d].empty();
     for (size_t r : readers[d]) {
-      gathers_only = gathers_only && nodes[r].op == GraphOp::gather && nodes[r].args.size() == 1;
+      gathers_only = gathers_only && nodes[r].op == GraphOp::gather;
       rows += nodes[r].size;
     }
     if (!gathers_only || rows > nodes[d].size) continue;

@@ -10,7 +10,6 @@
 #include <stdexcept>
 #include <vector>
 
-#include "deploy/graph_simplify.h"
 #include "deploy/protobuf.h"
 #include "harness/command.h"
 #include "harness/observation.h"
@@ -117,11 +116,10 @@ class OnnxGraph {
 
 }  // namespace
 
-std::string onnx_model(const Graph& traced, const ExportMeta& meta) {
-  if (traced.size(0) != obs::kActorDim || traced.size(traced.output()) != obs::kActionDim)
-    throw std::invalid_argument("onnx export: the graph maps " + std::to_string(traced.size(0)) +
-                                " to " + std::to_string(traced.size(traced.output())) + " values");
-  const Graph g = simplify(traced);
+std::string onnx_model(const Graph& g, const ExportMeta& meta) {
+  if (g.size(0) != obs::kActorDim || g.size(g.output()) != obs::kActionDim)
+    throw std::invalid_argument("onnx export: the graph maps " + std::to_string(g.size(0)) +
+                                " to " + std::to_string(g.size(g.output())) + " values");
   OnnxGraph og;
   const auto& nodes = g.nodes();
   std::vector<std::string> name(nodes.size());

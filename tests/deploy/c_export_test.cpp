@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "deploy/graph_simplify.h"
 #include "harness/observation.h"
 #include "tests/deploy/export_test_util.h"
 
@@ -48,6 +49,20 @@ int main(int argc, char **argv) {
 }
 )";
 
+// compiles dir/gear_policy.h with the driver at the given flags and returns the means for o
+// (the CTBR are left in dir/ctbr.bin)
+Eigen::MatrixXf run_header(const fs::path& dir, const Eigen::MatrixXf& o, const std::string& flags) {
+  const std::string d = dir.string();
+  std::ofstream(dir / "gear_policy.c") << c_source("gear_policy.h");
+  std::ofstream(dir / "driver.c") << kDriver;
+  write_floats(dir / "obs.bin", o);
+  std::string log;
+  EXPECT_EQ(shell("cc " + flags + " -o " + d + "/driver " + d + "/driver.c " + d + "/gear_policy.c -lm", &log), 0)
+      << log;
+  EXPECT_EQ(shell(d + "/driver " + d + "/obs.bin " + d + "/mean.bin " + d + "/ctbr.bin", &log), 0) << log;
+  return read_floats(dir / "mean.bin", obs::kActionDim, static_cast<int>(o.cols()));
+}
+
 TEST(CExport, HeaderCompilesAsC99AndReproducesTheAgent) {
   const Eigen::MatrixXf& o = recorded_observations();
   // every task is in the recording
@@ -57,12 +72,8 @@ TEST(CExport, HeaderCompilesAsC99AndReproducesTheAgent) {
     const fs::path dir = scratch_dir("c_" + c.name);
     const ExportMeta meta = test_meta(*c.agent);
     CFootprint fp;
-    std::ofstream(dir / "gear_policy.h") << c_header(c.agent->actor_graph(), meta, &fp);
-    std::ofstream(dir / "gear_policy.c") << c_source("gear_policy.h");
-    std::ofstream(dir / "driver.c") << kDriver;
-    write_floats(dir / "obs.bin", o);
-    std::string log;
-    const std::string d = dir.string();
+    // what gear export writes: the simplified graph
+    std::ofstream(dir / "gear_policy.h") << c_header(simplify(c.agent->actor_graph()), meta, &fp);
     Eigen::MatrixXf want(obs::kActionDim, o.cols());
     c.agent->act_mean(o, want);
     EXPECT_GT(want.cwiseAbs().maxCoeff(), 1e-2f);
@@ -73,15 +84,8 @@ TEST(CExport, HeaderCompilesAsC99AndReproducesTheAgent) {
                                          "-std=c99 -pedantic -Wall -Wextra -Werror -O3 -march=native"};
     for (const char* flags : kFlags) {
       SCOPED_TRACE(flags);
-      ASSERT_EQ(shell(std::string("cc ") + flags + " -o " + d + "/driver " + d + "/driver.c " + d +
-                          "/gear_policy.c -lm",
-                      &log),
-                0)
-          << log;
-      ASSERT_EQ(shell(d + "/driver " + d + "/obs.bin " + d + "/mean.bin " + d + "/ctbr.bin", &log),
-                0)
-          << log;
-      const Eigen::MatrixXf got = read_floats(dir / "mean.bin", obs::kActionDim, static_cast<int>(o.cols()));
+      const Eigen::MatrixXf got = run_header(dir, o, flags);
+      ASSERT_FALSE(::testing::Test::HasFailure());
       ctbr = read_floats(dir / "ctbr.bin", obs::kActionDim, static_cast<int>(o.cols()));
       EXPECT_LE((got - want).cwiseAbs().maxCoeff(), 1e-5f);
       std::cout << c.name << " (" << flags << "): max |C - gear| = "
@@ -104,19 +108,6 @@ TEST(CExport, HeaderCompilesAsC99AndReproducesTheAgent) {
   }
 }
 
-// compiles dir/gear_policy.h with the driver at the given flags and returns the means for o
-Eigen::MatrixXf run_header(const fs::path& dir, const Eigen::MatrixXf& o, const std::string& flags) {
-  const std::string d = dir.string();
-  std::ofstream(dir / "gear_policy.c") << c_source("gear_policy.h");
-  std::ofstream(dir / "driver.c") << kDriver;
-  write_floats(dir / "obs.bin", o);
-  std::string log;
-  EXPECT_EQ(shell("cc " + flags + " -o " + d + "/driver " + d + "/driver.c " + d + "/gear_policy.c -lm", &log), 0)
-      << log;
-  EXPECT_EQ(shell(d + "/driver " + d + "/obs.bin " + d + "/mean.bin " + d + "/ctbr.bin", &log), 0) << log;
-  return read_floats(dir / "mean.bin", obs::kActionDim, static_cast<int>(o.cols()));
-}
-
 // the simplified graph's header computes the traced graph's numbers, bit for bit (the sign
 // of a zero aside: an identity affine turns -0 into +0), with either build
 TEST(CExport, SimplifiedHeaderGivesTheTracedHeadersNumbers) {
@@ -128,8 +119,8 @@ TEST(CExport, SimplifiedHeaderGivesTheTracedHeadersNumbers) {
     for (const std::string flags : {"-std=c99 -O2", "-std=c99 -O3 -march=native"}) {
       SCOPED_TRACE(flags);
       const fs::path a = scratch_dir("exact_a_" + c.name), b = scratch_dir("exact_b_" + c.name);
-      std::ofstream(a / "gear_policy.h") << c_header(g, meta, nullptr, true);
-      std::ofstream(b / "gear_policy.h") << c_header(g, meta, nullptr, false);
+      std::ofstream(a / "gear_policy.h") << c_header(simplify(g), meta, nullptr);
+      std::ofstream(b / "gear_policy.h") << c_header(g, meta, nullptr);
       const Eigen::MatrixXf x = run_header(a, o, flags), y = run_header(b, o, flags);
       ASSERT_EQ(x.size(), y.size());
       long long differ = 0;

@@ -4,6 +4,8 @@
 // observations (≤ 1e-5) and the CTBR scaling, for the same agents as the C export.
 #include "deploy/onnx_export.h"
 
+#include "deploy/graph_simplify.h"
+
 #include <gtest/gtest.h>
 
 #include <iostream>
@@ -53,7 +55,7 @@ TEST(OnnxExport, CheckerAcceptsAndOnnxRuntimeReproducesTheAgent) {
     SCOPED_TRACE(c.name);
     const ExportMeta meta = test_meta(*c.agent);
     const fs::path model = common / (c.name + ".onnx");
-    std::ofstream(model, std::ios::binary) << onnx_model(c.agent->actor_graph(), meta);
+    std::ofstream(model, std::ios::binary) << onnx_model(simplify(c.agent->actor_graph()), meta);  // as gear export
     std::string log;
     ASSERT_EQ(shell("/usr/bin/python3 " + (common / "check.py").string() + " " + model.string(), &log), 0)
         << log;
