@@ -16,6 +16,7 @@ void add_ablate(CLI::App& app);           // gear ablate train / eval
 void add_quality(CLI::App& app);          // gear quality
 void add_export(CLI::App& app);           // gear export
 void add_bench_export(CLI::App& bench);   // gear bench export
+void add_average(CLI::App& app);          // gear average
 
 // the build's git revision (recorded in every result file)
 const char* git_rev();

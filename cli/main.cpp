@@ -67,6 +67,7 @@ int main(int argc, char** argv) {
   gear::cli::add_ablate(app);
   gear::cli::add_quality(app);
   gear::cli::add_export(app);
+  gear::cli::add_average(app);
 
   try {
     check_ranks(argc, argv);
