@@ -1,10 +1,14 @@
 // gear ablate: the Table I campaign (policies/campaign.h).
 //   gear ablate train --campaign FILE [--variant V ...] [--snapshots K]  trains every
-//     (variant, seed) whose policy is missing (of the named variants only, with --variant),
+//     (variant, seed) whose policy is missing or was trained with another recipe than the
+//     campaign's (by sha256; of the named variants only, with --variant),
 //     one after the other, in a resumable run directory under the campaign's work_dir; a
 //     finished run is published to <policies_dir>/<variant>/seed<S>/ (policy, config.json,
 //     train_log.csv, curves/, TRAINING.md). A killed campaign continues, on the next call,
-//     from the checkpoint of the run it was in.
+//     from the checkpoint of the run it was in. A run in work_dir made with another recipe
+//     file whose stages are the same (resolved, for its seed and threads) is the same
+//     training: it is kept and ends with the campaign recipe's `select`; other stale runs
+//     start again.
 //   gear ablate eval --campaign FILE --out DIR  evaluates every published policy of the
 //     campaign and `geometric` on its suite and writes the report of `gear eval` plus
 //     table1.md / table1.json (Table I across seeds, findings) and plots/table1_success.png.
@@ -49,6 +53,67 @@ policies::Campaign load_campaign_checked(const std::string& path) {
   } catch (const policies::CampaignError& e) {
     throw std::runtime_error(e.what());
   }
+}
+
+// a run folder (published or in work_dir) made with the campaign's recipe file, as it is now
+bool made_with(const fs::path& dir, const std::string& recipe_sha) {
+  if (!fs::exists(dir / "config.json")) return false;
+  const json rec = json::parse(read_text(dir / "config.json"));
+  return rec.value("config_sha256", std::string()) == recipe_sha;
+}
+
+// A work run started from another recipe file (or an older version of it): when its stages
+// are the campaign recipe's, resolved for its seed and threads, it is the same training, and
+// its record is moved to the campaign recipe (file, sha256, select; the old ones kept under
+// "recipe_changed") so that finishing it ends as the recipe says. A finished run loses its
+// policy, so that --resume redoes the end (the selection). same_training checks, adopt
+// moves the record.
+std::string training_mismatch(const policies::Campaign& c, const policies::CampaignRun& r, const fs::path& work) {
+  if (!fs::exists(work / "config.json")) return "no run";
+  const json rec = json::parse(read_text(work / "config.json"));
+  if (!rec.contains("stages")) return "a one-stage run";
+  policies::TrainRecipe recipe = policies::load_train_recipe(c.recipe);
+  if (!recipe.staged) return "the recipe has no stages";
+  policies::set_run_seed(recipe, r.seed);
+  policies::set_run_threads(recipe, c.threads);
+  const json want = stage_records(recipe);
+  if (rec.at("stages").size() != want.size()) return "other stages";
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    if (rec["stages"][i].at("name") != want[i].at("name") ||
+        rec["stages"][i].at("train_config") != want[i].at("train_config"))
+      return "other stages";
+  }
+  if (recipe.select.on) {
+    const int k_count = rec.value("snapshots", 0);
+    if (k_count != recipe.select.snapshots)
+      return "it keeps " + std::to_string(k_count) + " snapshots, the recipe's select chooses among " +
+             std::to_string(recipe.select.snapshots);
+    // a finished run chooses among all its snapshots: every one must still be there
+    if (train_run_finished(work.string()))
+      for (int k = 1; k <= k_count; ++k)
+        if (!fs::exists(work / "snapshots" / ("snap" + std::to_string(k) + ".policy"))) return "snapshots missing";
+  }
+  return "";
+}
+
+bool same_training(const policies::Campaign& c, const policies::CampaignRun& r, const fs::path& work) {
+  return training_mismatch(c, r, work).empty();
+}
+
+void adopt_work_run(const policies::Campaign& c, const fs::path& work) {
+  json rec = json::parse(read_text(work / "config.json"));
+  const policies::TrainRecipe recipe = policies::load_train_recipe(c.recipe);
+  rec["recipe_changed"].push_back({{"from", rec.at("config_file")},
+                                   {"from_sha256", rec.value("config_sha256", std::string())},
+                                   {"git_rev", git_rev()}});
+  rec["config_file"] = c.recipe;
+  rec["config_sha256"] = harness::sha256_file(c.recipe);
+  rec.erase("select");
+  if (recipe.select.on) rec["select"] = select_record(recipe, c.recipe);
+  write_text(work / "config.json.tmp", rec.dump(2) + "\n");
+  fs::rename(work / "config.json.tmp", work / "config.json");
+  fs::remove(work / "policy");
+  fs::remove(work / "selection.json");
 }
 
 // what a train_log.csv says about the compute a run spent
@@ -125,6 +190,23 @@ std::string training_md(const policies::Campaign& c, const policies::CampaignRun
     }
     md << "\n";
   }
+  if (fs::exists(work / "selection.json")) {
+    const json sel = json::parse(read_text(work / "selection.json"));
+    const json& ch = sel.at("chosen");
+    std::snprintf(buf, sizeof buf,
+                  "- Selection (the recipe's `select`, `selection.json`): %s of %zu candidates, mean success %.2f %% "
+                  "on %zu scenarios at %d episodes each (%.0f s of evaluation).\n",
+                  ch.at("policy") == "final" ? "the final policy" : ("snapshot " + ch.at("k").dump()).c_str(),
+                  sel.at("candidates").size(), 100 * ch.at("mean_success").get<double>(),
+                  sel.at("select").at("scenarios").size(), sel.at("select").at("episodes").get<int>(),
+                  sel.at("eval_seconds").get<double>());
+    md << buf;
+  }
+  if (rec.contains("recipe_changed")) {
+    md << "- Trained with `" << rec["recipe_changed"][0].at("from").get<std::string>()
+       << "`, whose stages are this recipe's; adopted by the campaign when the recipe changed (`config.json` "
+          "recipe_changed), so only the end (the selection) was run with this recipe.\n";
+  }
   md << "- File: sha256 " << harness::sha256_file((work / "policy").string()) << "\n"
      << "- `train_log.csv`: the whole run, stages end to end; `curves/`: its training curves.\n";
   return md.str();
@@ -137,6 +219,7 @@ void publish(const policies::Campaign& c, const policies::CampaignRun& r) {
   fs::remove_all(stage);
   fs::create_directories(stage);
   for (const char* f : {"policy", "config.json", "train_log.csv"}) fs::copy_file(work / f, stage / f);
+  if (fs::exists(work / "selection.json")) fs::copy_file(work / "selection.json", stage / "selection.json");
   if (fs::exists(work / "curves")) fs::copy(work / "curves", stage / "curves", fs::copy_options::recursive);
   write_text(stage / "TRAINING.md", training_md(c, r, work, cost_of(work / "train_log.csv")));
   fs::remove_all(dest);
@@ -167,24 +250,41 @@ void run_ablate_train(const AblateTrainArgs& a) {
   const std::vector<policies::CampaignRun> runs = c.runs();
   std::vector<policies::CampaignRun> todo;
   std::vector<double> done_wall;  // recorded wall time of every finished run (for the ETA)
+  const std::string recipe_sha = harness::sha256_file(c.recipe);
+  std::size_t stale = 0;
   for (const auto& r : runs) {
-    if (fs::is_regular_file(fs::path(c.policy_dir(r)) / "policy")) {
-      done_wall.push_back(cost_of(fs::path(c.policy_dir(r)) / "train_log.csv").wall_s);
-    } else if (a.variants.empty() ||
-               std::find(a.variants.begin(), a.variants.end(), r.variant) != a.variants.end()) {
+    const fs::path pub = c.policy_dir(r);
+    const bool published = fs::is_regular_file(pub / "policy");
+    if (published && made_with(pub, recipe_sha)) {
+      done_wall.push_back(cost_of(pub / "train_log.csv").wall_s);
+      continue;
+    }
+    if (published) ++stale;
+    if (a.variants.empty() ||
+        std::find(a.variants.begin(), a.variants.end(), r.variant) != a.variants.end()) {
       todo.push_back(r);
     }
   }
+  // what is started and can go on (this recipe's runs, and runs of the same training) first:
+  // no half-trained run waits for hours behind new ones
+  std::stable_partition(todo.begin(), todo.end(), [&](const policies::CampaignRun& r) {
+    const fs::path w = c.work_run_dir(r);
+    return made_with(w, recipe_sha) || same_training(c, r, w);
+  });
   const std::size_t done = static_cast<std::size_t>(done_wall.size());
   std::printf("ablate: %s: %zu runs (%zu variants x %zu seeds), %zu done, %zu to train", c.path.c_str(),
               runs.size(), c.variants.size(), c.seeds.size(), done, todo.size());
+  if (stale > 0) std::printf(" (%zu of them published with another recipe than %s)", stale, c.recipe.c_str());
   if (runs.size() - done > todo.size())
     std::printf(" (%zu left out by --variant)", runs.size() - done - todo.size());
   std::printf("\n");
   for (const auto& r : todo) {
-    const bool started = fs::exists(fs::path(c.work_run_dir(r)) / "config.json");
-    std::printf("  %-24s seed %-4llu %s\n", r.variant.c_str(), static_cast<unsigned long long>(r.seed),
-                started ? ("resumes " + c.work_run_dir(r)).c_str() : "new");
+    const fs::path w = c.work_run_dir(r);
+    const std::string what = !fs::exists(w / "config.json") ? "new"
+                             : made_with(w, recipe_sha)     ? "resumes " + w.string()
+                             : same_training(c, r, w)       ? "keeps the training of " + w.string() + ", ends as the recipe says"
+                                                            : "starts again (" + w.string() + ": " + training_mismatch(c, r, w) + ")";
+    std::printf("  %-24s seed %-4llu %s\n", r.variant.c_str(), static_cast<unsigned long long>(r.seed), what.c_str());
   }
   std::fflush(stdout);
   if (a.dry_run) return;
@@ -203,6 +303,15 @@ void run_ablate_train(const AblateTrainArgs& a) {
         !fs::exists(work / "checkpoint" / "trainer.json") && !fs::exists(work / "stages")) {
       // a one-stage run stopped before its first checkpoint: nothing to resume, start again
       fs::remove_all(work);
+    }
+    if (fs::exists(work / "config.json") && !made_with(work, recipe_sha)) {
+      if (same_training(c, r, work)) {
+        adopt_work_run(c, work);
+      } else {
+        std::printf("%sablate: %s is not a run of %s (%s): starting again\n", tag.c_str(), work.string().c_str(),
+                    c.recipe.c_str(), training_mismatch(c, r, work).c_str());
+        fs::remove_all(work);
+      }
     }
     if (fs::exists(work / "config.json")) {
       t.resume = true;
@@ -258,12 +367,15 @@ void run_ablate_eval(const AblateEvalArgs& a) {
     std::string policy;
   };
   std::vector<Found> found;
-  std::vector<std::string> missing;
+  std::vector<std::string> missing, stale;
+  const std::string recipe_sha = harness::sha256_file(c.recipe);
   for (const std::string& v : c.variants) {
     for (std::uint64_t s : c.seeds) {
       const policies::CampaignRun r{v, s};
       const std::string p = (fs::path(c.policy_dir(r)) / "policy").string();
-      if (fs::is_regular_file(p)) {
+      if (fs::is_regular_file(p) && !made_with(c.policy_dir(r), recipe_sha)) {
+        stale.push_back(v + " seed " + std::to_string(s));  // Table I compares one recipe
+      } else if (fs::is_regular_file(p)) {
         try {
           policies::load_agent(p, v);  // a file of another variant fails now, not after hours
         } catch (const std::exception& ex) {
@@ -277,9 +389,17 @@ void run_ablate_eval(const AblateEvalArgs& a) {
       }
     }
   }
-  if (found.empty()) throw std::runtime_error(c.path + ": no trained policy of the campaign yet (gear ablate train)");
-  std::printf("ablate eval: %zu of %zu policies trained", found.size(), found.size() + missing.size());
+  if (found.empty()) {
+    throw std::runtime_error(c.path + ": no policy trained with " + c.recipe + " yet" +
+                             (stale.empty() ? std::string()
+                                            : " (" + std::to_string(stale.size()) +
+                                                  " made with another recipe; gear ablate train retrains them)") +
+                             " (gear ablate train)");
+  }
+  std::printf("ablate eval: %zu of %zu policies trained with %s", found.size(),
+              found.size() + missing.size() + stale.size(), c.recipe.c_str());
   if (!missing.empty()) std::printf(" (missing: %zu)", missing.size());
+  if (!stale.empty()) std::printf(" (left out, made with another recipe: %zu)", stale.size());
   std::printf("\n");
   const reports::EvalReport report = evaluate(e, "ablate eval");
 
@@ -310,6 +430,11 @@ void run_ablate_eval(const AblateEvalArgs& a) {
   if (!missing.empty()) {
     prov << "- Not trained yet (left out):";
     for (const auto& m : missing) prov << " " << m << ";";
+    prov << "\n";
+  }
+  if (!stale.empty()) {
+    prov << "- Made with another recipe than `" << c.recipe << "` (left out until `gear ablate train` retrains them):";
+    for (const auto& m : stale) prov << " " << m << ";";
     prov << "\n";
   }
   std::vector<std::pair<std::string, std::string>> extra = {

@@ -20,8 +20,10 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "cli/eval_run.h"
 #include "cli/text_file.h"
 #include "comm/comm.h"
+#include "harness/scenario.h"
 #include "harness/sha256.h"
 #include "policies/agent.h"
 #include "policies/train_config.h"
@@ -407,6 +409,92 @@ void run_single(const TrainArgs& a) {
 
 // ---- a staged recipe ----
 
+// the recipe's `select` (policies/train_recipe.h): every candidate on the scenarios, the
+// best into DIR/policy, what was measured into DIR/selection.json
+void select_policy(const fs::path& out, const json& record, const fs::path& final_policy, long long final_steps,
+                   double final_wall_s) {
+  const json& sel = record.at("select");
+  const std::string stage = sel.at("stage").get<std::string>();
+  const int count = record.at("snapshots").get<int>();
+  struct Candidate {
+    int k = 0;
+    long long steps = 0;
+    double wall_s = 0;
+    std::string policy;
+  };
+  std::vector<Candidate> cands;
+  if (fs::is_directory(out / "snapshots")) {
+    for (int k = 1; k < count; ++k) {
+      const fs::path info = out / "snapshots" / ("snap" + std::to_string(k) + ".json");
+      if (!fs::exists(info)) continue;
+      const json j = read_json(info);
+      if (j.at("stage").get<std::string>() != stage) continue;
+      cands.push_back({k, j.at("steps").get<long long>(), j.at("wall_s").get<double>(),
+                       (out / "snapshots" / ("snap" + std::to_string(k) + ".policy")).string()});
+    }
+  }
+  cands.push_back({count, final_steps, final_wall_s, final_policy.string()});
+  EvalArgs e;
+  for (const json& sc : sel.at("scenarios")) e.scenarios.push_back(sc.at("path").get<std::string>());
+  e.episodes = sel.at("episodes").get<int>();
+  e.threads = record.at("threads").get<int>();
+  e.record = 0;
+  e.plots = false;
+  const auto t0 = std::chrono::steady_clock::now();
+  json rows = json::array();
+  int best = -1;
+  double best_mean = -1;
+  for (std::size_t i = 0; i < cands.size(); ++i) {
+    const Candidate& c = cands[i];
+    e.policies = {c.policy};
+    e.command_line = "gear train (select: " + c.policy + ")";
+    const reports::EvalReport rep = evaluate(e, "train");
+    json success = json::object();
+    double sum = 0;
+    for (std::size_t r = 0; r < rep.policies[0].runs.size(); ++r) {
+      for (const auto& m : rep.policies[0].runs[r].metrics) {
+        if (m.split != metrics::Split::all) continue;
+        success[e.scenarios[r]] = m.success_rate;
+        sum += m.success_rate;
+      }
+    }
+    const double mean = sum / static_cast<double>(e.scenarios.size());
+    if (mean >= best_mean) {  // ties: the later candidate
+      best_mean = mean;
+      best = static_cast<int>(i);
+    }
+    const bool is_final = i + 1 == cands.size();
+    rows.push_back({{"k", c.k},
+                    {"policy", is_final ? "final" : fs::relative(c.policy, out).string()},
+                    {"sha256", harness::sha256_file(c.policy)},
+                    {"steps", c.steps},
+                    {"wall_s", c.wall_s},
+                    {"success", success},
+                    {"mean_success", mean}});
+    std::cerr << "train: select: " << (is_final ? std::string("final policy") : "snapshot " + std::to_string(c.k))
+              << ": mean success " << 100 * mean << " %\n";
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const Candidate& chosen = cands[static_cast<std::size_t>(best)];
+  const bool chose_final = best + 1 == static_cast<int>(cands.size());
+  const json report = {{"what", "the run's policy: the best of the candidates on the scenarios (recipe 'select')"},
+                       {"select", sel},
+                       {"candidates", rows},
+                       {"chosen", {{"k", chosen.k}, {"policy", rows[static_cast<std::size_t>(best)]["policy"]},
+                                   {"mean_success", best_mean}}},
+                       {"eval_seconds", seconds},
+                       {"git_rev", git_rev()}};
+  write_text(out / "selection.json.tmp", report.dump(2) + "\n");
+  fs::rename(out / "selection.json.tmp", out / "selection.json");
+  const fs::path tmp = out / "policy.tmp";
+  fs::copy_file(chosen.policy, tmp, fs::copy_options::overwrite_existing);
+  fs::rename(tmp, out / "policy");
+  std::cout << "train: select: " << (chose_final ? std::string("the final policy") : "snapshot " + std::to_string(chosen.k))
+            << " (mean success " << 100 * best_mean << " % on " << e.scenarios.size() << " scenarios, "
+            << e.episodes << " episodes each; " << static_cast<int>(seconds + 0.5) << " s) -> "
+            << (out / "policy").string() << "\n";
+}
+
 // every stage not yet finished, in order; then the whole run's policy, log and curves
 void run_stages(const fs::path& out, long long threads_check) {
   json record = read_json(out / "config.json");
@@ -470,11 +558,15 @@ void run_stages(const fs::path& out, long long threads_check) {
   }
   write_text(out / "train_log.csv", combined);
   const fs::path last_policy = out / stages[n - 1].at("dir").get<std::string>() / "policy";
-  const fs::path tmp = out / "policy.tmp";
-  fs::copy_file(last_policy, tmp, fs::copy_options::overwrite_existing);
-  fs::rename(tmp, out / "policy");
   reports::write_training_curves({(out / "train_log.csv").string()}, (out / "curves").string(),
                                  variant + " seed " + record.at("seed").dump());
+  if (record.contains("select")) {
+    select_policy(out, record, last_policy, off.steps, off.wall_s);  // writes DIR/policy last: the run is finished after it
+  } else {
+    const fs::path tmp = out / "policy.tmp";
+    fs::copy_file(last_policy, tmp, fs::copy_options::overwrite_existing);
+    fs::rename(tmp, out / "policy");
+  }
   std::cout << "train: " << variant << " " << off.steps << " steps in " << n << " stages, " << fmt_duration(off.wall_s)
             << ", policy " << (out / "policy").string() << ", curves in " << (out / "curves").string() << "\n";
 }
@@ -500,6 +592,19 @@ void start_staged(const TrainArgs& a, policies::TrainRecipe recipe) {
   if (!a.tasks.empty()) policies::restrict_tasks(recipe, policies::parse_task_list(a.tasks));
   // a bad variant fails here, before anything is written
   policies::make_agent(a.variant, recipe.stages[0].config.agent, seed);
+  json select;
+  int snapshots = a.snapshots;
+  if (recipe.select.on) {
+    if (a.snapshots > 0 && a.snapshots != recipe.select.snapshots) {
+      throw std::runtime_error("--snapshots " + std::to_string(a.snapshots) + ": " + a.config +
+                               " chooses among select.snapshots = " + std::to_string(recipe.select.snapshots));
+    }
+    if (!a.tasks.empty()) {
+      throw std::runtime_error("--tasks: " + a.config + " chooses its policy on all its select.scenarios");
+    }
+    snapshots = recipe.select.snapshots;
+    select = select_record(recipe, a.config);
+  }
 
   json record;
   record["variant"] = a.variant;
@@ -509,14 +614,9 @@ void start_staged(const TrainArgs& a, policies::TrainRecipe recipe) {
   record["config_file"] = a.config;
   record["config_sha256"] = harness::sha256_file(a.config);
   record["total_steps"] = recipe.total_steps();
-  if (a.snapshots > 0) record["snapshots"] = a.snapshots;
-  record["stages"] = json::array();
-  for (std::size_t i = 0; i < recipe.stages.size(); ++i) {
-    const policies::TrainStage& s = recipe.stages[i];
-    record["stages"].push_back({{"name", s.name},
-                                {"dir", "stages/" + std::to_string(i) + "-" + s.name},
-                                {"train_config", json::parse(policies::train_config_to_json_text(s.config))}});
-  }
+  if (snapshots > 0) record["snapshots"] = snapshots;
+  if (!select.is_null()) record["select"] = select;
+  record["stages"] = stage_records(recipe);
   record["resumed"] = json::array();
   fs::create_directories(out);
   write_text(out / "config.json", record.dump(2) + "\n");
@@ -524,6 +624,31 @@ void start_staged(const TrainArgs& a, policies::TrainRecipe recipe) {
 }
 
 }  // namespace
+
+json select_record(const policies::TrainRecipe& recipe, const std::string& config_path) {
+  json select = {{"episodes", recipe.select.episodes}, {"stage", recipe.select.stage}, {"scenarios", json::array()}};
+  for (std::size_t i = 0; i < recipe.select.scenarios.size(); ++i) {
+    const std::string& p = recipe.select.scenarios[i];
+    try {
+      harness::load_scenario(p);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(config_path + ": select.scenarios[" + std::to_string(i) + "]: " + e.what());
+    }
+    select["scenarios"].push_back({{"path", p}, {"sha256", harness::sha256_file(p)}});
+  }
+  return select;
+}
+
+json stage_records(const policies::TrainRecipe& recipe) {
+  json stages = json::array();
+  for (std::size_t i = 0; i < recipe.stages.size(); ++i) {
+    const policies::TrainStage& s = recipe.stages[i];
+    stages.push_back({{"name", s.name},
+                      {"dir", "stages/" + std::to_string(i) + "-" + s.name},
+                      {"train_config", json::parse(policies::train_config_to_json_text(s.config))}});
+  }
+  return stages;
+}
 
 bool train_run_finished(const std::string& dir) {
   return fs::exists(fs::path(dir) / "policy") && fs::exists(fs::path(dir) / "config.json");

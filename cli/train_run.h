@@ -10,9 +10,13 @@
 // across stages); DIR/policy is the last stage's. --resume finds the first unfinished
 // stage and continues it from its checkpoint (or starts it from the previous policy).
 // Optional snapshots: DIR/snapshots/snap<k>.policy (+ .json: steps, wall_s, stage) at
-// every k/K of the whole run's steps, for time-to-quality curves.
+// every k/K of the whole run's steps, for time-to-quality curves. A recipe's `select`
+// makes DIR/policy the best of its candidates on its scenarios (DIR/selection.json).
 #pragma once
+#include <nlohmann/json.hpp>
 #include <string>
+
+#include "policies/train_recipe.h"
 
 namespace gear::cli {
 
@@ -32,5 +36,11 @@ void run_train(const TrainArgs& a);
 
 // true when DIR holds a finished run (its policy written after the last stage)
 bool train_run_finished(const std::string& dir);
+
+// what DIR/config.json records of a staged recipe: its stages (name, dir, resolved
+// train_config) and its `select` (episodes, stage, scenarios with sha256; every scenario
+// is loaded, a bad one throws naming config_path and select.scenarios[i])
+nlohmann::json stage_records(const policies::TrainRecipe& recipe);
+nlohmann::json select_record(const policies::TrainRecipe& recipe, const std::string& config_path);
 
 }  // namespace gear::cli

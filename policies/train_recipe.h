@@ -11,6 +11,12 @@
 //               {"name": "finetune", "total_steps": 40000000, "agent": {"mirror": true}}]}
 // Stages share the network shape (agent.hidden, layers, film_hidden) and the run-level keys
 // (seed, threads) and so may not set them; the top level may not set total_steps.
+// Optional `select` (staged recipes only; docs/training.md, candidate 5): the run keeps
+// `snapshots` evenly spaced snapshots, and its policy is the one of the named stage's
+// snapshots before the last, or the final policy, with the highest mean success rate on
+// the scenarios (`episodes` each; ties go to the later one):
+//   "select": {"scenarios": ["scenarios/validation/hover.json", ...], "episodes": 256,
+//              "snapshots": 10, "stage": "finetune"}
 #pragma once
 #include <cstdint>
 #include <string>
@@ -25,9 +31,19 @@ struct TrainStage {
   TrainConfig config;  // resolved: shared keys with the stage's overrides applied
 };
 
+// choosing the run's policy among its snapshots (the recipe's `select`)
+struct SnapshotSelect {
+  bool on = false;
+  std::vector<std::string> scenarios;  // as written in the recipe (repo-relative paths)
+  int episodes = 256;                  // per scenario
+  int snapshots = 10;                  // K snapshots the run keeps
+  std::string stage;                   // the stage whose snapshots are candidates
+};
+
 struct TrainRecipe {
   std::vector<TrainStage> stages;  // at least one
   bool staged = false;             // the file had a `stages` list (else: one plain config)
+  SnapshotSelect select;
 
   std::int64_t total_steps() const;
 };

@@ -26,6 +26,39 @@ void reject_nulls(const json& j, const std::string& path, const std::string& sou
   }
 }
 
+SnapshotSelect select_from_json(const json& j, const std::set<std::string>& stages, const std::string& source) {
+  if (!j.is_object()) fail(source, "select", "must be an object with scenarios, episodes, snapshots and stage");
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string& k = it.key();
+    if (k != "scenarios" && k != "episodes" && k != "snapshots" && k != "stage")
+      fail(source, "select." + k, "unknown key (expected scenarios, episodes, snapshots, stage)");
+  }
+  for (const char* k : {"scenarios", "episodes", "snapshots", "stage"})
+    if (!j.contains(k)) fail(source, std::string("select.") + k, "required");
+  SnapshotSelect s;
+  s.on = true;
+  const json& sc = j["scenarios"];
+  if (!sc.is_array() || sc.empty()) fail(source, "select.scenarios", "must be a non-empty list of scenario files");
+  for (std::size_t i = 0; i < sc.size(); ++i) {
+    if (!sc[i].is_string() || sc[i].get<std::string>().empty())
+      fail(source, "select.scenarios[" + std::to_string(i) + "]", "must be a file name, got " + harness::json_excerpt(sc[i]));
+    s.scenarios.push_back(sc[i].get<std::string>());
+  }
+  const auto positive = [&](const char* k, long long lo, long long hi) {
+    const json& v = j[k];
+    if (!v.is_number_integer() || v.get<long long>() < lo || v.get<long long>() > hi)
+      fail(source, std::string("select.") + k,
+           "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + harness::json_excerpt(v));
+    return static_cast<int>(v.get<long long>());
+  };
+  s.episodes = positive("episodes", 1, 1000000);
+  s.snapshots = positive("snapshots", 2, 1000);
+  if (!j["stage"].is_string() || !stages.count(j["stage"].get<std::string>()))
+    fail(source, "select.stage", "must name one of the stages, got " + harness::json_excerpt(j["stage"]));
+  s.stage = j["stage"].get<std::string>();
+  return s;
+}
+
 }  // namespace
 
 TrainRecipe train_recipe_from_json_text(const std::string& text, const std::string& source) {
@@ -44,6 +77,11 @@ TrainRecipe train_recipe_from_json_text(const std::string& text, const std::stri
   r.staged = true;
   const json stages = j["stages"];
   j.erase("stages");
+  json select;
+  if (j.contains("select")) {
+    select = j["select"];
+    j.erase("select");
+  }
   if (!stages.is_array()) fail(source, "stages", "must be a list of stage objects, got " + harness::json_excerpt(stages));
   if (stages.empty()) fail(source, "stages", "the list is empty (give at least one stage)");
   if (j.contains("total_steps")) {
@@ -86,6 +124,7 @@ TrainRecipe train_recipe_from_json_text(const std::string& text, const std::stri
     st.config.seed = stage_seed(shared.seed, static_cast<int>(i));
     r.stages.push_back(std::move(st));
   }
+  if (!select.is_null()) r.select = select_from_json(select, names, source);
   return r;
 }
 

@@ -2,7 +2,9 @@
 // into two stages, two variants x two seeds, the smoke hover scenario): `ablate train`
 // trains what is missing, publishes each run with its TRAINING.md, resumes an interrupted
 // run to the uninterrupted policy and skips finished ones; `ablate eval` writes Table I
-// across seeds; a bad campaign or --out is refused with nothing trained or written.
+// across seeds; after a change of recipe a run of the same training is kept (and ends with
+// the new recipe's selection), another one starts again, and `ablate eval` leaves out what
+// another recipe made; a bad campaign or --out is refused with nothing trained or written.
 #include <nlohmann/json.hpp>
 
 #include "gear_cli.h"
@@ -76,6 +78,46 @@ TEST_F(Ablate, TrainsWhatIsMissingResumesAndEvaluatesAcrossSeeds) {
   EXPECT_EQ(j["runs"].size(), 4u);
   const json res = json::parse(slurp(rep / "results.json"));
   EXPECT_EQ(res["policies"].size(), 5u);  // geometric + 4
+}
+
+TEST_F(Ablate, ARecipeChangeKeepsTheSameTrainingAndRetrainsTheRest) {
+  const fs::path c = campaign();
+  ASSERT_EQ(gear("ablate train --campaign '" + c.string() + "' --max-runs 2 --snapshots 2").rc, 0);
+  const fs::path w1 = tmp / "work/mlp-multihead-film/seed1", w2 = tmp / "work/emlp-multihead-film/seed1";
+  const std::string log1 = slurp(w1 / "train_log.csv"), log2 = slurp(w2 / "train_log.csv");
+  // the same stages plus a selection: a new recipe file
+  json r = json::parse(slurp(tmp / "recipe.json"));
+  r["select"] = {{"scenarios", {"scenarios/smoke/hover.json"}}, {"episodes", 8}, {"snapshots", 2}, {"stage", "tune"}};
+  std::ofstream(tmp / "recipe.json") << r.dump(2);
+  const GearRun dry = gear("ablate train --campaign '" + c.string() + "' --dry-run");
+  ASSERT_EQ(dry.rc, 0) << dry.err;
+  EXPECT_NE(dry.out.find("0 done, 4 to train (2 of them published with another recipe"), std::string::npos) << dry.out;
+  // what the old recipe made is not Table I of the new one
+  const GearRun none = gear("ablate eval --campaign '" + c.string() + "' --out '" + (tmp / "r0").string() + "' --no-plots");
+  EXPECT_EQ(none.rc, 1);
+  EXPECT_NE(none.err.find("2 made with another recipe"), std::string::npos) << none.err;
+  EXPECT_FALSE(fs::exists(tmp / "r0"));
+
+  // the first run is kept as it was trained, and ends with the selection
+  fs::remove_all(w2 / "snapshots");  // the second cannot choose among snapshots: trained again
+  const GearRun re = gear("ablate train --campaign '" + c.string() + "' --max-runs 2 --snapshots 2");
+  ASSERT_EQ(re.rc, 0) << re.err;
+  EXPECT_EQ(slurp(w1 / "train_log.csv"), log1);  // not retrained: the wall times are the old ones
+  EXPECT_TRUE(fs::exists(w1 / "selection.json"));
+  const json rec = json::parse(slurp(tmp / "policies/mlp-multihead-film/seed1/config.json"));
+  EXPECT_EQ(rec.at("config_sha256").get<std::string>().size(), 64u);
+  ASSERT_EQ(rec.at("recipe_changed").size(), 1u);
+  EXPECT_TRUE(rec.contains("select"));
+  EXPECT_TRUE(fs::exists(tmp / "policies/mlp-multihead-film/seed1/selection.json"));
+  EXPECT_NE(re.out.find(w2.string() + " is not a run of"), std::string::npos) << re.out;
+  EXPECT_NE(re.out.find("(snapshots missing): starting again"), std::string::npos) << re.out;
+  EXPECT_TRUE(fs::exists(w2 / "selection.json"));
+  EXPECT_NE(slurp(w2 / "train_log.csv"), log2);  // trained again (same rows, new wall times)
+  EXPECT_EQ(csv_column(w2 / "train_log.csv", "steps"), csv_column(tmp / "policies/emlp-multihead-film/seed1/train_log.csv", "steps"));
+
+  const GearRun ev = gear("ablate eval --campaign '" + c.string() + "' --out '" + (tmp / "r1").string() + "' --no-plots");
+  ASSERT_EQ(ev.rc, 0) << ev.err;
+  EXPECT_EQ(json::parse(slurp(tmp / "r1/table1.json"))["runs"].size(), 2u);
 }
 
 TEST_F(Ablate, RefusesABadCampaignOrOutWritingNothing) {

@@ -1,11 +1,13 @@
 // End-to-end tests of cli/train_run.cpp's staged recipes: `gear train` with a stages list
 // runs each stage from the previous one's policy and writes the whole run's log, policy and
-// snapshots; --resume continues across a stage boundary and inside a stage with the rows of
-// the uninterrupted run; a malformed recipe or an --init/--steps that makes no sense with
+// snapshots; a recipe's `select` makes the run's policy the best of the chosen stage's
+// snapshots and the final policy on its scenarios; --resume continues across a stage
+// boundary and inside a stage with the rows of the uninterrupted run; a malformed recipe or an --init/--steps that makes no sense with
 // one is refused naming the file and key, with nothing written. Interruptions of a plain
 // run: SIGINT saves the policy and exits 1 naming the checkpoint; a run stopped before its
 // first checkpoint resumes by starting again; a crash between the two renames of the
 // checkpoint swap resumes from checkpoint.old.
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -100,6 +102,50 @@ TEST_F(TrainStages, RunsEachStageFromThePreviousPolicy) {
   EXPECT_EQ(slurp(n / "policy"), slurp(a / "policy"));
 }
 
+TEST_F(TrainStages, SelectKeepsTheBestCandidateOnTheScenarios) {
+  const json select = {{"scenarios", {kSrc + "/scenarios/smoke/hover.json"}}, {"episodes", 16}, {"snapshots", 4},
+                       {"stage", "tune"}};
+  const fs::path a = tmp / "a";
+  const GearRun r = train(recipe({{"select", select}}), a, "--seed 3");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const json rec = json::parse(slurp(a / "config.json"));
+  EXPECT_EQ(rec.at("snapshots"), 4);
+  EXPECT_EQ(rec.at("select").at("scenarios")[0].at("sha256").get<std::string>().size(), 64u);
+  const json sel = json::parse(slurp(a / "selection.json"));
+  // candidates: the tune stage's snapshots before the last (snap3 at 12288 steps; snap1 and
+  // snap2 are base's), then the final policy
+  const json& cands = sel.at("candidates");
+  ASSERT_EQ(cands.size(), 2u);
+  EXPECT_EQ(cands[0].at("k"), 3);
+  EXPECT_EQ(cands[0].at("steps"), 12288);
+  EXPECT_EQ(cands[1].at("policy"), "final");
+  EXPECT_EQ(cands[1].at("steps"), 16384);
+  EXPECT_EQ(cands[0].at("policy"), "snapshots/snap3.policy");
+  const double m0 = cands[0].at("mean_success").get<double>(), m1 = cands[1].at("mean_success").get<double>();
+  const std::size_t best = m0 > m1 ? 0 : 1;  // ties: the later
+  EXPECT_EQ(sel.at("chosen").at("k"), cands[best].at("k"));
+  EXPECT_EQ(slurp(a / "policy"), slurp(best == 0 ? a / "snapshots/snap3.policy" : a / "stages/1-tune/policy"));
+  // what selection measured is what gear eval measures on the chosen policy
+  const GearRun e = gear("eval --policy '" + (a / "policy").string() + "' --scenario " + kSrc +
+                         "/scenarios/smoke/hover.json --episodes 16 --threads 1 --no-plots --out '" +
+                         (tmp / "eval").string() + "'");
+  ASSERT_EQ(e.rc, 0) << e.err;
+  const json res = json::parse(slurp(tmp / "eval" / "results.json"));
+  EXPECT_DOUBLE_EQ(res.at("results")[0].at("successes").get<double>() / 16.0,
+                   cands[best].at("mean_success").get<double>());
+  // the training is the run's without select: same rows, same last-stage policy
+  const fs::path plain = tmp / "plain";
+  ASSERT_EQ(train(recipe(), plain, "--seed 3").rc, 0);
+  EXPECT_EQ(deterministic_rows(plain / "train_log.csv"), deterministic_rows(a / "train_log.csv"));
+  EXPECT_EQ(slurp(plain / "policy"), slurp(a / "stages/1-tune/policy"));
+  // an interrupted selection is done again on --resume
+  fs::remove(a / "policy");
+  fs::remove(a / "selection.json");
+  const GearRun again = gear("train --out '" + a.string() + "' --resume");
+  ASSERT_EQ(again.rc, 0) << again.err;
+  EXPECT_EQ(json::parse(slurp(a / "selection.json")).at("candidates"), cands);
+}
+
 TEST_F(TrainStages, ResumeAcrossAndInsideStagesGivesTheUninterruptedRows) {
   const fs::path a = tmp / "a";
   const fs::path cfg = recipe();
@@ -164,6 +210,25 @@ TEST_F(TrainStages, RefusesWhatMakesNoSenseWritingNothing) {
   EXPECT_EQ(unknown.rc, 1);
   EXPECT_NE(unknown.err.find("stages[1].ppo.bogus: unknown key"), std::string::npos) << unknown.err;
   EXPECT_FALSE(fs::exists(tmp / "u"));
+
+  const json select = {{"scenarios", {kSrc + "/scenarios/smoke/hover.json"}}, {"episodes", 16}, {"snapshots", 4},
+                       {"stage", "tune"}};
+  const auto refused = [&](const json& patch, const std::string& extra, const std::string& want) {
+    json s = select;
+    s.merge_patch(patch);
+    const fs::path out = tmp / "sel";
+    const GearRun g = train(recipe({{"select", s}}), out, extra);
+    EXPECT_EQ(g.rc, 1) << want;
+    EXPECT_NE(g.err.find(want), std::string::npos) << g.err;
+    EXPECT_EQ(std::count(g.err.begin(), g.err.end(), '\n'), 1) << g.err;
+    EXPECT_FALSE(fs::exists(out)) << want;
+  };
+  refused({{"stage", "nope"}}, "", "recipe.json: select.stage: must name one of the stages");
+  refused({{"bogus", 1}}, "", "recipe.json: select.bogus: unknown key");
+  refused({{"episodes", 0}}, "", "recipe.json: select.episodes: must be an integer");
+  refused({{"snapshots", 1}}, "", "recipe.json: select.snapshots: must be an integer");
+  refused({{"scenarios", {(tmp / "none.json").string()}}}, "", "recipe.json: select.scenarios[0]: ");
+  refused(json::object(), "--snapshots 5", "--snapshots 5: ");
 
   const GearRun variant = gear("train --variant nope --config '" + cfg.string() + "' --out '" + (tmp / "v").string() + "'");
   EXPECT_EQ(variant.rc, 1);

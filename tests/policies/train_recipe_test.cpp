@@ -126,7 +126,7 @@ TEST(TrainRecipe, RefusesMalformedRecipesNamingTheKey) {
 }
 
 TEST(TrainRecipe, ShippedRecipesLoad) {
-  for (const char* f : {"recipe_e2.json", "recipe_short.json", "recipe_shipped.json"}) {
+  for (const char* f : {"recipe_e2.json", "recipe_short.json", "recipe_short_select.json", "recipe_shipped.json"}) {
     const TrainRecipe r = load_train_recipe(std::string(GEAR_SOURCE_DIR) + "/policies/configs/" + f);
     EXPECT_TRUE(r.staged) << f;
     EXPECT_GE(r.stages.size(), 2u) << f;
