@@ -266,11 +266,15 @@ void run_ablate_train(const AblateTrainArgs& a) {
     }
   }
   // what is started and can go on (this recipe's runs, and runs of the same training) first:
-  // no half-trained run waits for hours behind new ones
-  std::stable_partition(todo.begin(), todo.end(), [&](const policies::CampaignRun& r) {
-    const fs::path w = c.work_run_dir(r);
-    return made_with(w, recipe_sha) || same_training(c, r, w);
-  });
+  // no half-trained run waits for hours behind new ones. Not under mpirun: every rank
+  // computes the list itself, and a work folder another rank has just created would
+  // reorder it for one rank only
+  if (comm::size() == 1) {
+    std::stable_partition(todo.begin(), todo.end(), [&](const policies::CampaignRun& r) {
+      const fs::path w = c.work_run_dir(r);
+      return made_with(w, recipe_sha) || same_training(c, r, w);
+    });
+  }
   const std::size_t done = static_cast<std::size_t>(done_wall.size());
   std::printf("ablate: %s: %zu runs (%zu variants x %zu seeds), %zu done, %zu to train", c.path.c_str(),
               runs.size(), c.variants.size(), c.seeds.size(), done, todo.size());
