@@ -460,7 +460,7 @@ void add_ablate(CLI::App& app) {
   auto* train = ablate->add_subcommand("train", "train every (variant, seed) of the campaign whose policy is missing");
   train->add_option("--campaign", t->campaign, "campaign JSON (e.g. campaigns/table1.json)")->required();
   train->add_option("--variant", t->variants, "train only this variant of the campaign (repeatable; default all)");
-  train->add_option("--max-runs", t->max_runs, "stop after this many runs (default: all)")->check(CLI::PositiveNumber);
+  train->add_option("--max-runs", t->max_runs, "stop after this many runs (default: all)")->check(CLI::Range(1, 100000));
   train->add_option("--snapshots", t->snapshots,
                     "K policy snapshots over each run this call starts, kept in work_dir (gear quality reads them)")
       ->check(CLI::Range(1, 100));
@@ -472,7 +472,7 @@ void add_ablate(CLI::App& app) {
   eval->add_option("--campaign", e->campaign, "campaign JSON (e.g. campaigns/table1.json)")->required();
   eval->add_option("--out", e->out, "report directory (replaced as a whole on success)")->required();
   eval->add_option("--episodes", e->episodes, "episodes per scenario (default: the campaign's)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 100000000));
   eval->add_option("--threads", e->threads, "worker threads (default 0 = all cores)")->check(CLI::Range(0, 256));
   eval->add_option("--paper-table", e->paper_table, "the paper's Table I JSON (default: searched)");
   eval->add_flag_callback("--no-plots", [e] { e->plots = false; }, "skip the PNG figures");

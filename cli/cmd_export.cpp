@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -168,9 +169,17 @@ void run_bench_export(const BenchArgs& b) {
                               (dir / "bench.c").string() + " " + (dir / "gear_policy.c").string() +
                               " -lm";
   const auto t0 = std::chrono::steady_clock::now();
-  if (std::system(compile.c_str()) != 0) {
+  // the compiler's own messages go to a file and into the one error line (first line)
+  const std::string log = (dir / "cc.log").string();
+  if (std::system((compile + " > " + log + " 2>&1").c_str()) != 0) {
+    std::string first;
+    {
+      std::ifstream in(log);
+      std::getline(in, first);
+    }
     fs::remove_all(dir);
-    throw std::runtime_error("compiling the exported header failed: " + compile);
+    throw std::runtime_error("compiling the exported header failed: " + compile +
+                             (first.empty() ? std::string() : " (" + first + ")"));
   }
   const double compile_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -20,6 +20,7 @@
 #include <string>
 
 #include "cli/commands.h"
+#include "cli/text_file.h"
 #include "harness/geometric_controller.h"
 #include "harness/sequence.h"
 #include "harness/sequence_log.h"
@@ -64,6 +65,8 @@ std::string trigger_text(const harness::Trigger& t) {
 }
 
 void run_fly(const FlyArgs& a) {
+  require_file("--sequence", a.sequence);
+  if (!a.manual_times.empty()) require_file("--manual-times", a.manual_times);
   if (a.episodes > 1 && !a.randomize) {
     throw std::runtime_error("--episodes " + std::to_string(a.episodes) +
                              " without --randomize would fly the same flight (same start, same drone) " +
@@ -261,8 +264,7 @@ void add_fly(CLI::App& app) {
   cmd->add_option("--policy", args->policy, "'geometric' or a policy file from gear train")
       ->required();
   cmd->add_option("--sequence", args->sequence, "sequence JSON (scenarios/sequences/)")
-      ->required()
-      ->check(CLI::ExistingFile);
+      ->required();
   cmd->add_option("--episodes", args->episodes, "repetitions")->capture_default_str()->check(CLI::Range(1, 1000000));
   cmd->add_flag("--randomize", args->randomize,
                 "perturb each repetition's start and randomise its drone (the sequence's "
@@ -270,10 +272,10 @@ void add_fly(CLI::App& app) {
   cmd->add_option("--seed", args->seed, "overrides the sequence's seed, in [0, 2^63)")->check(CLI::Range(0.0, 9.2e18));
   cmd->add_option("--threads", args->threads, "worker threads (0: all cores)")->check(CLI::Range(0, 256));
   cmd->add_option("--record", args->record, "repetitions whose flight log is kept for the plots")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000000));
   cmd->add_option("--manual-times", args->manual_times,
-                  "manual trigger timestamps (s since start, one per line)")
-      ->check(CLI::ExistingFile);
+                  "manual trigger timestamps (s since start, one per line)");
   cmd->add_flag("--manual-stdin", args->manual_stdin,
                 "manual triggers from Enter on stdin (one repetition, real time)");
   cmd->add_flag_callback("--no-plots", [args] { args->plots = false; }, "skip the PNG figures");

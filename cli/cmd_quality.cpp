@@ -5,6 +5,7 @@
 // and time_to_quality.png (mean success rate against training wall seconds, one line per
 // run). Used to compare training recipes by cost (docs/training.md).
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -18,6 +19,7 @@
 
 #include "cli/commands.h"
 #include "cli/eval_run.h"
+#include "policies/agent.h"
 #include "reports/quality_plot.h"
 
 namespace gear::cli {
@@ -44,7 +46,7 @@ void run_quality(const QualityArgs& a) {
     int run = 0, k = 0;
     long long steps = 0;
     double wall_s = 0;
-    std::string policy;
+    std::string policy, record;
   };
   std::vector<Snap> snaps;
   for (std::size_t r = 0; r < a.runs.size(); ++r) {
@@ -56,18 +58,48 @@ void run_quality(const QualityArgs& a) {
       json j;
       try {
         j = json::parse(in);
-        Snap s{static_cast<int>(r), j.at("k").get<int>(), j.at("steps").get<long long>(), j.at("wall_s").get<double>(),
-               (dir / (e.path().stem().string() + ".policy")).string()};
+        // each field by name, so that a wrong type or value says which
+        const auto field = [&](const char* key) -> const json& {
+          if (!j.contains(key)) throw std::runtime_error(std::string("field '") + key + "' missing");
+          const json& v = j[key];
+          if (!v.is_number()) throw std::runtime_error(std::string("field '") + key + "' must be a number");
+          if (v.get<double>() < 0 || !std::isfinite(v.get<double>()))
+            throw std::runtime_error(std::string("field '") + key + "' must be a finite number >= 0");
+          return v;
+        };
+        if (!field("k").is_number_integer()) throw std::runtime_error("field 'k' must be an integer");
+        Snap s{static_cast<int>(r), field("k").get<int>(), field("steps").get<long long>(), field("wall_s").get<double>(),
+               (dir / (e.path().stem().string() + ".policy")).string(), ""};
         if (!fs::is_regular_file(s.policy)) throw std::runtime_error("missing " + s.policy);
+        s.record = e.path().string();
         snaps.push_back(s);
       } catch (const std::exception& ex) {
         throw std::runtime_error(e.path().string() + ": " + ex.what());
       }
     }
   }
+  // in k order (the record's name breaks ties, so the message names the same file every time)
   std::sort(snaps.begin(), snaps.end(), [](const Snap& x, const Snap& y) {
-    return x.run != y.run ? x.run < y.run : x.k < y.k;
+    return x.run != y.run ? x.run < y.run : x.k != y.k ? x.k < y.k : x.record < y.record;
   });
+  for (std::size_t i = 1; i < snaps.size(); ++i)
+    if (snaps[i].run == snaps[i - 1].run && snaps[i].k == snaps[i - 1].k)
+      throw std::runtime_error(snaps[i].record + ": field 'k': snapshot " + std::to_string(snaps[i].k) +
+                               " is listed twice (also " + snaps[i - 1].record + ")");
+  // every snapshot loads, and a run's snapshots are of one variant
+  std::vector<std::string> run_variant(a.runs.size());
+  for (const Snap& s : snaps) {
+    std::string v;
+    try {
+      v = policies::load_agent(s.policy)->variant();
+    } catch (const std::exception& ex) {
+      throw std::runtime_error(std::string("--run ") + a.runs[s.run] + ": " + ex.what());
+    }
+    if (run_variant[s.run].empty()) run_variant[s.run] = v;
+    if (v != run_variant[s.run])
+      throw std::runtime_error("--run " + a.runs[s.run] + ": " + s.policy + " holds variant " + v +
+                               ", the run's other snapshots " + run_variant[s.run]);
+  }
   if (snaps.empty()) throw std::runtime_error("--run: no snapshots found");
 
   std::ostringstream csv;
@@ -128,7 +160,7 @@ void add_quality(CLI::App& app) {
   cmd->add_option("--run", a->runs, "training run directory with snapshots/ (repeat)")->required();
   cmd->add_option("--label", a->labels, "legend label per --run");
   cmd->add_option("--scenario", a->scenarios, "scenario files (e.g. scenarios/validation/*.json)")->required();
-  cmd->add_option("--episodes", a->episodes, "episodes per scenario and snapshot")->check(CLI::PositiveNumber)
+  cmd->add_option("--episodes", a->episodes, "episodes per scenario and snapshot")->check(CLI::Range(1, 100000000))
       ->capture_default_str();
   cmd->add_option("--threads", a->threads, "worker threads (default 0 = all cores)")->check(CLI::Range(0, 256));
   cmd->add_option("--out", a->out, "output directory (replaced as a whole on success)")->required();

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "cli/commands.h"
+#include "cli/text_file.h"
 #include "harness/sequence_log.h"
 #include "reports/render.h"
 #include "reports/staged_dir.h"
@@ -29,6 +30,7 @@ struct RenderArgs {
 };
 
 void run_render(const RenderArgs& a) {
+  require_file("--trajectory", a.trajectory);
   reports::RenderOptions o;
   std::smatch m;
   static const std::regex size_re("^([0-9]{1,5})x([0-9]{1,5})$");
@@ -91,12 +93,11 @@ void add_render(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "render", "play a flight log back as an MP4 (H.264) and a strip (offscreen OpenGL through EGL)");
   cmd->add_option("--trajectory", args->trajectory, "flight log CSV written by 'gear fly'")
-      ->required()
-      ->check(CLI::ExistingFile);
+      ->required();
   cmd->add_option("--out", args->out, "output directory")->required();
   cmd->add_option("--repetition", args->repetition, "which recorded repetition of the flight log")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0, 1000000));
   cmd->add_option("--fps", args->fps, "frames per second of flight time")->capture_default_str();
   cmd->add_option("--size", args->size, "frame size WIDTHxHEIGHT (even)")->capture_default_str();
   cmd->add_option("--trail", args->trail_s, "trail fade time (s)")->capture_default_str();

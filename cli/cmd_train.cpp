@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "cli/text_file.h"
 #include "cli/train_run.h"
 #include "comm/comm.h"
 #include "harness/sha256.h"
@@ -77,6 +78,7 @@ namespace fs = std::filesystem;
 // trainer; rank 0 writes --out, the others an identical private copy that is discarded
 // (on --resume copied from --out first, before any rank starts).
 void run_train_on_ranks(const TrainArgs& a) {
+  if (!a.init.empty()) require_file("--init", a.init);
   if (comm::size() == 1) return run_train(a);
   comm::set_split_training(true);
   TrainArgs mine = a;
@@ -101,8 +103,8 @@ void add_train(CLI::App& app) {
   auto* cmd = app.add_subcommand("train", "PPO training of one variant into --out DIR");
   cmd->add_option("--variant", args->variant, "variant name (gear variants)");
   cmd->add_option("--tasks", args->tasks, "comma-separated subset of hover,flip,roll,rotate (default: all)");
-  cmd->add_option("--steps", args->steps, "total env steps (overrides total_steps)")->check(CLI::PositiveNumber);
-  cmd->add_option("--seed", args->seed, "run seed (overrides seed)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--steps", args->steps, "total env steps (overrides total_steps)")->check(CLI::Range(1LL, 1000000000000LL));
+  cmd->add_option("--seed", args->seed, "run seed in [0, 2^63) (overrides seed)")->check(CLI::Range(0.0, 9.2e18));
   cmd->add_option("--config", args->config, "training config JSON")->capture_default_str();
   cmd->add_option("--threads", args->threads, "worker threads (overrides threads)")->check(CLI::Range(1, 256));
   cmd->add_option("--out", args->out, "run directory")->required();
@@ -110,15 +112,15 @@ void add_train(CLI::App& app) {
   cmd->add_option("--snapshots", args->snapshots, "save K evenly spaced policy snapshots in DIR/snapshots/")
       ->check(CLI::Range(1, 1000));
   cmd->add_option("--init", args->init, "start from this policy (same variant and sizes): fine-tuning")
-      ->check(CLI::ExistingFile)
       ->excludes("--resume");
   cmd->callback([args] { run_train_on_ranks(*args); });
 
   auto cargs = std::make_shared<std::pair<std::vector<std::string>, std::string>>();
   auto* curves = app.add_subcommand("curves", "training-curve PNGs from train_log.csv files (seeds -> 95% CI)");
-  curves->add_option("--log", cargs->first, "train_log.csv (repeat for seeds)")->required()->check(CLI::ExistingFile);
+  curves->add_option("--log", cargs->first, "train_log.csv (repeat for seeds)")->required();
   curves->add_option("--out", cargs->second, "output directory")->required();
   curves->callback([cargs] {
+    for (const auto& log : cargs->first) require_file("--log", log);
     check_same_run(cargs->first);
     const auto pngs = reports::write_training_curves(cargs->first, cargs->second, "");
     for (const auto& p : pngs) std::cout << p << "\n";

@@ -16,6 +16,11 @@ inline std::string read_text(const std::filesystem::path& p) {
   return ss.str();
 }
 
+// refuses a path that is not a readable regular file, naming the flag (bad input: exit 1)
+inline void require_file(const std::string& flag, const std::filesystem::path& p) {
+  if (!std::filesystem::is_regular_file(p)) throw std::runtime_error(flag + " " + p.string() + ": no such file");
+}
+
 inline void write_text(const std::filesystem::path& p, const std::string& text) {
   std::ofstream out(p, std::ios::binary);
   out << text;

@@ -147,6 +147,12 @@ Baseline load_baseline(const std::string& path) {
              harness::json_excerpt(r) + " is not successes/episodes = " + std::to_string(be.successes) + "/" +
                  std::to_string(be.episodes));
     }
+    for (std::size_t k = 0; k < b.entries.size(); ++k) {
+      const BaselineEntry& o = b.entries[k];
+      if (o.policy == be.policy && o.task == be.task && o.split == be.split)
+        fail(path, where.substr(0, where.size() - 1),
+             "repeats entries[" + std::to_string(k) + "] (same policy, task and split)");
+    }
     b.entries.push_back(be);
   }
   return b;

@@ -61,6 +61,12 @@ TEST_F(Export, BenchCompilesAndCountsActions) {
   EXPECT_GT(j.at("actions_per_s_median").get<double>(), 0);
   EXPECT_EQ(gear("bench export --policy " + kGearPolicy + " --repeats 0").rc, 1);
   EXPECT_GT(j.at("header_const_bytes").get<long long>(), 4 * 1000);
+  // a compiler that is not there: one error line that carries the shell's message
+  const auto cc = gear("bench export --policy " + kGearPolicy + " --cc /nonexistent/cc --seconds 0.1 --repeats 1");
+  EXPECT_EQ(cc.rc, 1);
+  EXPECT_EQ(std::count(cc.err.begin(), cc.err.end(), '\n'), 1) << cc.err;
+  EXPECT_NE(cc.err.find("compiling the exported header failed"), std::string::npos) << cc.err;
+  EXPECT_NE(cc.err.find("/nonexistent/cc"), std::string::npos) << cc.err;
 }
 
 TEST_F(Export, BadInputWritesNothing) {

@@ -1,6 +1,9 @@
 // End-to-end tests of cli/main.cpp's conventions: usage errors (unknown subcommand or
 // flag, a malformed value) print one "gear: error:" line and exit 2; --help and --version
 // exit 0; runtime errors exit 1.
+#include <algorithm>
+#include <utility>
+
 #include "gear_cli.h"
 
 namespace {
@@ -25,11 +28,51 @@ TEST_F(Main, UsageErrorsExitTwoWithOneLine) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     // the message quotes the value it refuses
     for (const char* v : {"abc", "1000", "18446744073709551616"})
-      if (args.find(std::string(" ") + v + " ") != std::string::npos)
+      if (args.find(std::string(" ") + v + " ") != std::string::npos) {
         EXPECT_NE(r.err.find(v), std::string::npos) << r.err;
-    if (args.find(" -1 ") != std::string::npos) EXPECT_NE(r.err.find("-1"), std::string::npos) << r.err;
+      }
+    if (args.find(" -1 ") != std::string::npos) {
+      EXPECT_NE(r.err.find("-1"), std::string::npos) << r.err;
+    }
   }
   EXPECT_FALSE(fs::exists(kSrc + "/x"));
+}
+
+// out-of-range flag values are usage errors naming the flag and a readable range (no
+// DBL_MAX spelled out), before anything is allocated
+TEST_F(Main, OutOfRangeValuesNameTheFlagAndTheRange) {
+  for (const std::string& args :
+       {std::string("bench nn --variant mlp-film --hidden 100000000 --seconds 0.05"),
+        std::string("bench nn --variant mlp-film --batch 0"), std::string("bench nn --variant mlp-film --seconds inf"),
+        std::string("bench physics --envs 2000000000 --seconds 0.2"),
+        std::string("quality --run x --scenario scenarios/smoke/hover.json --episodes 0 --out y"),
+        std::string("fly --policy geometric --sequence scenarios/sequences/combo.json --record -2 --out x")}) {
+    const GearRun r = gear(args);
+    EXPECT_EQ(r.rc, 2) << args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_LT(r.err.size(), 200u) << r.err;
+    EXPECT_EQ(r.err.find("179769"), std::string::npos) << r.err;
+  }
+  EXPECT_NE(gear("bench nn --variant mlp-film --hidden 100000000").err.find("--hidden"), std::string::npos);
+  EXPECT_FALSE(fs::exists(kSrc + "/x"));
+}
+
+// a file that is not there is bad input (exit 1) naming the flag, not a usage error
+TEST_F(Main, MissingInputFilesExitOneNamingTheFlag) {
+  const std::string none = (tmp / "none").string();
+  for (const auto& [args, flag] : std::vector<std::pair<std::string, std::string>>{
+           {"fly --policy geometric --sequence " + none + " --out " + (tmp / "o").string(), "--sequence"},
+           {"fly --policy geometric --sequence scenarios/sequences/combo.json --manual-times " + none + " --out " +
+                (tmp / "o").string(),
+            "--manual-times"},
+           {"render --trajectory " + none + " --out " + (tmp / "o").string(), "--trajectory"},
+           {"train --variant mlp-film --init " + none + " --out " + (tmp / "o").string(), "--init"},
+           {"curves --log " + none + " --out " + (tmp / "o").string(), "--log"}}) {
+    const GearRun r = gear(args);
+    EXPECT_EQ(r.rc, 1) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find("gear: error: " + flag + " " + none + ": no such file"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(tmp / "o")) << args;
+  }
 }
 
 // the message names what is wrong: the unknown subcommand (with the choices), the unknown

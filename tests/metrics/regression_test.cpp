@@ -113,6 +113,9 @@ TEST(Regression, StrictLoader) {
        "success_rate: 0.9 is not successes/episodes"},
       {head + R"("sha256": {"other": "ab"}, "entries": [{"policy": "geometric", "task": "hover", "split": "all", "episodes": 10, "successes": 5}]})",
        "sha256.other: is not in"},
+      {head + R"("entries": [{"policy": "geometric", "task": "hover", "split": "all", "episodes": 10, "successes": 5},
+                              {"policy": "geometric", "task": "hover", "split": "all", "episodes": 10, "successes": 5}]})",
+       "entries[1]: repeats entries[0]"},
       {R"({"format": "gear-baseline", "version": 2})", "version"},
       {"{not json", "not valid JSON"},
   };

@@ -1,0 +1,81 @@
+// Tests of cli/cmd_quality.cpp: gear quality evaluates every snapshot of a run in k order
+// into time_to_quality.csv (+ .png); a snapshot record with a missing, mistyped or negative
+// field, a k listed twice, or a snapshot of another variant is refused naming the file and
+// field before any episode, and a previous report in --out is kept.
+#include <nlohmann/json.hpp>
+#include <tuple>
+#include <vector>
+
+#include "gear_cli.h"
+
+namespace gear_cli_test {
+namespace {
+
+using nlohmann::json;
+
+class Quality : public GearCli {
+ protected:
+  GearRun quality(const fs::path& run, const fs::path& out) {
+    return gear("quality --run '" + run.string() + "' --scenario scenarios/smoke/hover.json --episodes 8 --threads 2 "
+                "--out '" + out.string() + "'");
+  }
+};
+
+// a run folder with snapshots copied from committed policies: (k, policy file, record)
+fs::path fake_run(const fs::path& dir, const std::vector<std::tuple<int, std::string, json>>& snaps) {
+  fs::create_directories(dir / "snapshots");
+  for (const auto& [k, policy, rec] : snaps) {
+    fs::copy_file(kSrc + "/" + policy, dir / "snapshots" / ("snap" + std::to_string(k) + ".policy"));
+    std::ofstream(dir / "snapshots" / ("snap" + std::to_string(k) + ".json")) << rec.dump();
+  }
+  return dir;
+}
+
+const std::string kFilm1 = "policies/mlp-film/seed1/policy", kFilm2 = "policies/mlp-film/seed2/policy";
+
+TEST_F(Quality, EvaluatesEverySnapshotInOrder) {
+  const fs::path run = fake_run(tmp / "run", {{2, kFilm2, {{"k", 2}, {"steps", 2000}, {"wall_s", 20.0}}},
+                                              {1, kFilm1, {{"k", 1}, {"steps", 1000}, {"wall_s", 10.0}}}});
+  const GearRun r = quality(run, tmp / "q");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(csv_column(tmp / "q/time_to_quality.csv", "k"), (std::vector<double>{1, 2}));
+  EXPECT_EQ(csv_column(tmp / "q/time_to_quality.csv", "steps"), (std::vector<double>{1000, 2000}));
+  for (double m : csv_column(tmp / "q/time_to_quality.csv", "mean_success")) {
+    EXPECT_GE(m, 0.0);
+    EXPECT_LE(m, 1.0);
+  }
+  EXPECT_TRUE(fs::exists(tmp / "q/time_to_quality.png"));
+}
+
+TEST_F(Quality, RefusesBadSnapshotsBeforeAnyEpisode) {
+  const json ok1 = {{"k", 1}, {"steps", 1000}, {"wall_s", 10.0}};
+  const fs::path out = tmp / "q";
+  fs::create_directories(out);
+  std::ofstream(out / "time_to_quality.csv") << "earlier report\n";
+  const std::vector<std::pair<json, std::string>> bad_records = {
+      {{{"k", 2}, {"steps", "2000"}, {"wall_s", 1.0}}, "field 'steps' must be a number"},
+      {{{"k", 2}, {"steps", -5}, {"wall_s", 1.0}}, "field 'steps' must be a finite number >= 0"},
+      {{{"k", 2}, {"wall_s", 1.0}}, "field 'steps' missing"},
+      {{{"k", 1}, {"steps", 2000}, {"wall_s", 1.0}}, "field 'k': snapshot 1 is listed twice"}};
+  int i = 0;
+  for (const auto& [rec, want] : bad_records) {
+    const fs::path run = tmp / ("run" + std::to_string(i++));
+    fake_run(run, {{1, kFilm1, ok1}});
+    fs::copy_file(kSrc + "/" + kFilm2, run / "snapshots/snap2.policy");
+    std::ofstream(run / "snapshots/snap2.json") << rec.dump();
+    const GearRun r = quality(run, out);
+    EXPECT_EQ(r.rc, 1) << want;
+    EXPECT_NE(r.err.find("snap2.json: " + want), std::string::npos) << r.err;
+    EXPECT_EQ(r.out.find("quality:"), std::string::npos) << "evaluated before refusing: " << r.out;
+  }
+  const fs::path mixed = fake_run(tmp / "mixed", {{1, kFilm1, ok1},
+                                                  {2, "policies/mlp-backbone/seed1/policy",
+                                                   {{"k", 2}, {"steps", 2000}, {"wall_s", 20.0}}}});
+  const GearRun m = quality(mixed, out);
+  EXPECT_EQ(m.rc, 1);
+  EXPECT_NE(m.err.find("holds variant mlp-backbone, the run's other snapshots mlp-film"), std::string::npos) << m.err;
+  EXPECT_EQ(slurp(out / "time_to_quality.csv"), "earlier report\n");
+}
+
+}  // namespace
+}  // namespace gear_cli_test
