@@ -33,11 +33,13 @@ void run_render(const RenderArgs& a) {
   require_file("--trajectory", a.trajectory);
   reports::RenderOptions o;
   std::smatch m;
-  static const std::regex size_re("^([0-9]{1,5})x([0-9]{1,5})$");
+  static const std::regex size_re("^([0-9]{1,9})x([0-9]{1,9})$");
   if (!std::regex_match(a.size, m, size_re))
     throw std::invalid_argument("--size '" + a.size + "': expected WIDTHxHEIGHT, e.g. 1280x720");
   o.width = std::stoi(m[1]);
   o.height = std::stoi(m[2]);
+  if (o.width < 16 || o.width > 7680 || o.height < 16 || o.height > 7680)
+    throw std::invalid_argument("--size '" + a.size + "': each side must be in [16, 7680] pixels");
   o.fps = a.fps;
   o.trail_s = a.trail_s;
   o.strip_frames = a.strip;
@@ -98,11 +100,12 @@ void add_render(CLI::App& app) {
   cmd->add_option("--repetition", args->repetition, "which recorded repetition of the flight log")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000000));
-  cmd->add_option("--fps", args->fps, "frames per second of flight time")->capture_default_str();
+  cmd->add_option("--fps", args->fps, "frames per second of flight time")->capture_default_str()->check(CLI::Range(1.0, 240.0));
   cmd->add_option("--size", args->size, "frame size WIDTHxHEIGHT (even)")->capture_default_str();
-  cmd->add_option("--trail", args->trail_s, "trail fade time (s)")->capture_default_str();
+  cmd->add_option("--trail", args->trail_s, "trail fade time (s)")->capture_default_str()->check(CLI::Range(0.01, 600.0));
   cmd->add_option("--strip", args->strip, "frames in the preview strip (0: none)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(0, 24));
   cmd->add_flag("--frames", args->frames, "also write every frame as DIR/frames/frame_NNNNN.png");
   cmd->add_flag("--no-frames", args->no_frames, "no PNG frames (the default; overrides --frames)");
   cmd->add_flag("--no-legend", args->no_legend, "no legend of trail colours and markers");

@@ -144,7 +144,7 @@ std::vector<FlightSample> read_flight_csv(const std::string& path, int repetitio
   if (out.empty()) {
     std::string list;
     for (const auto& [r, n] : held) list += (list.empty() ? "" : ", ") + std::to_string(r);
-    throw FlightLogError(path + ": no repetition " + std::to_string(repetition) + " (it holds " + list + ")");
+    throw FlightLogError(path + ": no repetition " + std::to_string(repetition) + " (the log holds repetitions " + list + ")");
   }
   return out;
 }

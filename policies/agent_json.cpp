@@ -4,6 +4,8 @@
 // a trailing FNV-1a 64 checksum of everything before it. The header makes a file
 // readable by people and checkable field by field; the checksum refuses corruption and
 // truncation; floats are stored as raw bytes so a reload is bit-identical.
+#include <algorithm>
+#include <type_traits>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -53,6 +55,43 @@ json normalizer_json(const Normalizer& n) {
 
 [[noreturn]] void fail(const std::string& path, const std::string& what) {
   throw std::runtime_error("agent file '" + path + "': " + what);
+}
+
+
+// one header field by its dotted path ("config.hidden"), of the type asked for: a missing
+// field or one of another type is named (a checksum-valid file can still be forged)
+const json& field(const std::string& path, const json& h, const std::string& key) {
+  const json* j = &h;
+  std::size_t from = 0;
+  while (true) {
+    const std::size_t dot = key.find('.', from);
+    const std::string part = key.substr(from, dot == std::string::npos ? std::string::npos : dot - from);
+    if (!j->is_object() || !j->contains(part)) fail(path, "field '" + key + "' missing");
+    j = &(*j)[part];
+    if (dot == std::string::npos) return *j;
+    from = dot + 1;
+  }
+}
+
+template <class T>
+T typed(const std::string& path, const json& h, const std::string& key) {
+  const json& j = field(path, h, key);
+  bool ok;
+  const char* want;
+  if constexpr (std::is_same_v<T, bool>) {
+    ok = j.is_boolean(), want = "true or false";
+  } else if constexpr (std::is_integral_v<T>) {
+    ok = j.is_number_integer(), want = "an integer";
+  } else if constexpr (std::is_floating_point_v<T>) {
+    ok = j.is_number(), want = "a number";
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    ok = j.is_string(), want = "a string";
+  } else {
+    ok = j.is_array() && std::all_of(j.begin(), j.end(), [](const json& x) { return x.is_number(); });
+    want = "a list of numbers";
+  }
+  if (!ok) fail(path, "field '" + key + "' must be " + want + ", got " + j.dump().substr(0, 40));
+  return j.get<T>();
 }
 
 }  // namespace
@@ -144,21 +183,21 @@ std::unique_ptr<Agent> load_agent(const std::string& path) {
     fail(path, std::string("header is not valid JSON: ") + e.what());
   }
   try {
-    if (h.at("format") != "gear-agent") fail(path, "field 'format' is not \"gear-agent\"");
-    const int version = h.at("format_version").get<int>();
+    if (field(path, h, "format") != "gear-agent") fail(path, "field 'format' is not \"gear-agent\"");
+    const int version = typed<int>(path, h, "format_version");
     if (version < 1 || version > kFormatVersion)
       fail(path, "field 'format_version' is " + std::to_string(version) + ", this build reads 1 to " +
                      std::to_string(kFormatVersion));
-    const std::string variant = h.at("variant").get<std::string>();
+    const std::string variant = typed<std::string>(path, h, "variant");
     const VariantSpec* spec = nullptr;
     try {
       spec = &variant_spec(variant);
     } catch (const std::invalid_argument& e) {
       fail(path, std::string("field 'variant': ") + e.what());
     }
-    const auto& lay = h.at("layout");
+    
     const auto check_dim = [&](const char* key, int want) {
-      const int got = lay.at(key).get<int>();
+      const int got = typed<int>(path, h, std::string("layout.") + key);
       if (got != want)
         fail(path, std::string("field 'layout.") + key + "' is " + std::to_string(got) +
                        ", this build uses " + std::to_string(want));
@@ -169,20 +208,20 @@ std::unique_ptr<Agent> load_agent(const std::string& path) {
     check_dim("task_count", harness::kTaskCount);
     AgentConfig cfg;
     const auto& c = h.at("config");
-    cfg.hidden = c.at("hidden").get<int>();
-    cfg.layers = c.at("layers").get<int>();
-    cfg.film_hidden = c.at("film_hidden").get<int>();
-    cfg.init_log_std = c.at("init_log_std").get<double>();
+    cfg.hidden = typed<int>(path, h, "config.hidden");
+    cfg.layers = typed<int>(path, h, "config.layers");
+    cfg.film_hidden = typed<int>(path, h, "config.film_hidden");
+    cfg.init_log_std = typed<double>(path, h, "config.init_log_std");
     // version 2 files have the key; version 1 files written between 1860c06 and f123b5a
     // (the mirror_h10 fine-tunes of docs/training.md) have it too, older ones none
-    cfg.mirror = version >= 2 ? c.at("mirror").get<bool>() : c.value("mirror", false);
+    cfg.mirror = version >= 2 ? typed<bool>(path, h, "config.mirror") : c.value("mirror", false);
     // sizes are checked before anything is allocated: a forged header cannot ask for 2e9
     if (cfg.hidden < 1 || cfg.hidden > 4096 || cfg.film_hidden < 1 || cfg.film_hidden > 4096 || cfg.layers < 1 ||
         cfg.layers > 16)
       fail(path, "field 'config' (hidden " + std::to_string(cfg.hidden) + ", layers " + std::to_string(cfg.layers) +
                      ", film_hidden " + std::to_string(cfg.film_hidden) +
                      ") outside the limits: hidden and film_hidden in [1, 4096], layers in [1, 16]");
-    const long declared = h.at("params").at("total").get<long>();
+    const long declared = typed<long>(path, h, "params.total");
     if (declared < 1 || static_cast<unsigned long>(declared) * 3 * sizeof(float) != bytes.size() - h0 - hlen - 8)
       fail(path, "field 'params.total' (" + std::to_string(declared) + ") does not match the payload of " +
                      std::to_string(bytes.size() - h0 - hlen - 8) + " bytes");
@@ -192,9 +231,8 @@ std::unique_ptr<Agent> load_agent(const std::string& path) {
     } catch (const std::invalid_argument& e) {
       fail(path, std::string("field 'config': ") + e.what());
     }
-    const auto& p = h.at("params");
     const auto check_count = [&](const char* key, long want) {
-      const long got = p.at(key).get<long>();
+      const long got = typed<long>(path, h, std::string("params.") + key);
       if (got != want)
         fail(path, std::string("field 'params.") + key + "' is " + std::to_string(got) +
                        ", variant " + variant + " with this config has " + std::to_string(want));
@@ -216,15 +254,15 @@ std::unique_ptr<Agent> load_agent(const std::string& path) {
     if (!a->adam().m().allFinite() || !a->adam().v().allFinite())
       fail(path, "Adam moments contain non-finite values");
     if ((a->adam().v().array() < 0).any()) fail(path, "Adam second moment has negative entries");
-    const auto step = h.at("adam").at("step").get<std::int64_t>();
+    const auto step = typed<std::int64_t>(path, h, "adam.step");
     if (step < 0) fail(path, "field 'adam.step' is " + std::to_string(step) + ", expected >= 0");
     a->adam().set_steps(step);
     const auto load_norm = [&](const char* key, Normalizer& norm) {
-      const auto& j = h.at("normalizer").at(key);
-      const auto mean = j.at("mean").get<std::vector<double>>();
-      const auto var = j.at("var").get<std::vector<double>>();
+      
+      const auto mean = typed<std::vector<double>>(path, h, std::string("normalizer.") + key + ".mean");
+      const auto var = typed<std::vector<double>>(path, h, std::string("normalizer.") + key + ".var");
       try {
-        norm.set_state(j.at("count").get<double>(),
+        norm.set_state(typed<double>(path, h, std::string("normalizer.") + key + ".count"),
                        Eigen::Map<const Eigen::VectorXd>(mean.data(), static_cast<Eigen::Index>(mean.size())),
                        Eigen::Map<const Eigen::VectorXd>(var.data(), static_cast<Eigen::Index>(var.size())));
       } catch (const std::invalid_argument& e) {

@@ -73,7 +73,7 @@ TEST_F(Fly, TrajectoryHoldsEveryRecordedRepetition) {
   EXPECT_TRUE(fs::exists(tmp / "r2" / "strip.png"));
   const GearRun five = gear(render + (tmp / "r5").string() + "' --repetition 5");
   EXPECT_EQ(five.rc, 1);
-  EXPECT_NE(five.err.find("no repetition 5 (it holds 0, 1, 2)"), std::string::npos) << five.err;
+  EXPECT_NE(five.err.find("no repetition 5 (the log holds repetitions 0, 1, 2)"), std::string::npos) << five.err;
   EXPECT_FALSE(fs::exists(tmp / "r5"));
   // frames only on request; a render that would write nothing is refused
   const GearRun nothing = gear("render --trajectory '" + (out / "trajectory.csv").string() +

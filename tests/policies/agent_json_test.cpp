@@ -188,6 +188,19 @@ TEST(AgentJson, RefusesOtherVariantVersionCorruptionAndTruncation) {
   resign(forged);
   write(path, forged);
   expect_refused(path, "hidden 2000000000");
+  // a field of the wrong type is named by its path: "hidden":128 → "hidden":"128"
+  {
+    const std::size_t at = good.find("\"hidden\":") + 9;
+    const std::size_t end = good.find_first_not_of("0123456789", at);
+    std::string typed = good.substr(0, at) + "\"" + good.substr(at, end - at) + "\"" + good.substr(end);
+    std::uint64_t hl = 0;
+    for (int i = 0; i < 8; ++i) hl |= std::uint64_t(static_cast<unsigned char>(typed[h0 - 8 + i])) << (8 * i);
+    hl += 2;
+    for (int i = 0; i < 8; ++i) typed[h0 - 8 + i] = static_cast<char>((hl >> (8 * i)) & 0xff);
+    resign(typed);
+    write(path, typed);
+    expect_refused(path, "field 'config.hidden' must be an integer");
+  }
   // non-finite Adam state, or a negative Adam step, with valid checksums
   {
     std::uint64_t hl = 0;
@@ -208,8 +221,7 @@ TEST(AgentJson, RefusesOtherVariantVersionCorruptionAndTruncation) {
     std::string neg_step = good;
     const auto st = neg_step.find("\"step\":1");
     ASSERT_NE(st, std::string::npos);
-    neg_step.replace(st, 8, "\"step\":-");  // "step":1 → "step":-1 (same length + 1)
-    neg_step.insert(st + 8, "1");
+    neg_step = neg_step.substr(0, st) + "\"step\":-1" + neg_step.substr(st + 8);  // "step":1 → "step":-1
     std::uint64_t hn = hl + 1;
     for (int i = 0; i < 8; ++i) neg_step[h0 - 8 + i] = static_cast<char>((hn >> (8 * i)) & 0xff);
     resign(neg_step);
