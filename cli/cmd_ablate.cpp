@@ -10,7 +10,7 @@
 //     training: it is kept and ends with the campaign recipe's `select`; other stale runs
 //     start again.
 //   gear ablate eval --campaign FILE --out DIR  evaluates every published policy of the
-//     campaign and `geometric` on its suite and writes the report of `gear eval` plus
+//     campaign made with its recipe (the others are listed, left out) and `geometric` on its suite and writes the report of `gear eval` plus
 //     table1.md / table1.json (Table I across seeds, findings) and plots/table1_success.png.
 //   Under mpirun -np K (docs/scaling.md) train gives rank r the runs r, r + K, ... and eval
 //   splits every scenario's episodes over the ranks.
@@ -58,8 +58,8 @@ policies::Campaign load_campaign_checked(const std::string& path) {
 // a run folder (published or in work_dir) made with the campaign's recipe file, as it is now
 bool made_with(const fs::path& dir, const std::string& recipe_sha) {
   if (!fs::exists(dir / "config.json")) return false;
-  const json rec = json::parse(read_text(dir / "config.json"));
-  return rec.value("config_sha256", std::string()) == recipe_sha;
+  const json rec = read_json(dir / "config.json");
+  return rec.is_object() && rec.value("config_sha256", std::string()) == recipe_sha;
 }
 
 // A work run started from another recipe file (or an older version of it): when its stages
@@ -70,7 +70,8 @@ bool made_with(const fs::path& dir, const std::string& recipe_sha) {
 // moves the record.
 std::string training_mismatch(const policies::Campaign& c, const policies::CampaignRun& r, const fs::path& work) {
   if (!fs::exists(work / "config.json")) return "no run";
-  const json rec = json::parse(read_text(work / "config.json"));
+  const json rec = read_json(work / "config.json");
+  try {
   if (!rec.contains("stages")) return "a one-stage run";
   policies::TrainRecipe recipe = policies::load_train_recipe(c.recipe);
   if (!recipe.staged) return "the recipe has no stages";
@@ -90,10 +91,14 @@ std::string training_mismatch(const policies::Campaign& c, const policies::Campa
              std::to_string(recipe.select.snapshots);
     // a finished run chooses among all its snapshots: every one must still be there
     if (train_run_finished(work.string()))
-      for (int k = 1; k <= k_count; ++k)
-        if (!fs::exists(work / "snapshots" / ("snap" + std::to_string(k) + ".policy"))) return "snapshots missing";
+      for (int k = 1; k < k_count; ++k)
+        for (const char* ext : {".json", ".policy"})
+          if (!fs::exists(work / "snapshots" / ("snap" + std::to_string(k) + ext))) return "snapshots missing";
   }
   return "";
+  } catch (const json::exception& e) {
+    throw std::runtime_error((work / "config.json").string() + ": " + e.what());
+  }
 }
 
 bool same_training(const policies::Campaign& c, const policies::CampaignRun& r, const fs::path& work) {
@@ -101,8 +106,11 @@ bool same_training(const policies::Campaign& c, const policies::CampaignRun& r, 
 }
 
 void adopt_work_run(const policies::Campaign& c, const fs::path& work) {
-  json rec = json::parse(read_text(work / "config.json"));
+  json rec = read_json(work / "config.json");
   const policies::TrainRecipe recipe = policies::load_train_recipe(c.recipe);
+  // the end is undone first: a crash before the record moves just adopts again
+  fs::remove(work / "policy");
+  fs::remove(work / "selection.json");
   rec["recipe_changed"].push_back({{"from", rec.at("config_file")},
                                    {"from_sha256", rec.value("config_sha256", std::string())},
                                    {"git_rev", git_rev()}});
@@ -112,8 +120,6 @@ void adopt_work_run(const policies::Campaign& c, const fs::path& work) {
   if (recipe.select.on) rec["select"] = select_record(recipe, c.recipe);
   write_text(work / "config.json.tmp", rec.dump(2) + "\n");
   fs::rename(work / "config.json.tmp", work / "config.json");
-  fs::remove(work / "policy");
-  fs::remove(work / "selection.json");
 }
 
 // what a train_log.csv says about the compute a run spent
@@ -251,6 +257,12 @@ void run_ablate_train(const AblateTrainArgs& a) {
   std::vector<policies::CampaignRun> todo;
   std::vector<double> done_wall;  // recorded wall time of every finished run (for the ETA)
   const std::string recipe_sha = harness::sha256_file(c.recipe);
+  {
+    const policies::TrainRecipe recipe = policies::load_train_recipe(c.recipe);
+    if (recipe.select.on && a.snapshots > 0 && a.snapshots != recipe.select.snapshots)
+      throw std::runtime_error("--snapshots " + std::to_string(a.snapshots) + ": " + c.recipe +
+                               " chooses among select.snapshots = " + std::to_string(recipe.select.snapshots));
+  }
   std::size_t stale = 0;
   for (const auto& r : runs) {
     const fs::path pub = c.policy_dir(r);
@@ -457,7 +469,7 @@ void add_ablate(CLI::App& app) {
   ablate->require_subcommand(1);
 
   auto t = std::make_shared<AblateTrainArgs>();
-  auto* train = ablate->add_subcommand("train", "train every (variant, seed) of the campaign whose policy is missing");
+  auto* train = ablate->add_subcommand("train", "train every (variant, seed) of the campaign whose policy is missing or of another recipe");
   train->add_option("--campaign", t->campaign, "campaign JSON (e.g. campaigns/table1.json)")->required();
   train->add_option("--variant", t->variants, "train only this variant of the campaign (repeatable; default all)");
   train->add_option("--max-runs", t->max_runs, "stop after this many runs (default: all)")->check(CLI::Range(1, 100000));

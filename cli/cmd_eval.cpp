@@ -154,8 +154,7 @@ void print_row(const std::string& label, const std::string& scenario,
 // all of them, in index order, bit for bit what one process computes (an episode depends
 // only on (seed, index) and the policy)
 harness::RunResult run_on_ranks(const harness::Scenario& sc, const harness::Policy& policy,
-                                harness::RunOptions opt) {
-  const int k = comm::size();
+                                harness::RunOptions opt, int k) {
   if (k == 1) return harness::run_scenario(sc, policy, opt);
   const auto t0 = std::chrono::steady_clock::now();
   const long long n = opt.episodes < 0 ? sc.episodes : opt.episodes;
@@ -180,13 +179,14 @@ reports::EvalReport evaluate(const EvalArgs& a, const std::string& sub) {
   if (a.record < 0) throw std::runtime_error("--record: must be >= 0");
 
   // --- inputs first: scenarios, policies, output directory ---
+  const int ranks = a.local ? 1 : comm::size();  // the processes that share the episodes
   std::vector<harness::Scenario> scenarios;
   for (const auto& path : a.scenarios) {
     scenarios.push_back(load_scenario_checked(path));
     if (a.seed) scenarios.back().seed = *a.seed;
     const int n = a.episodes > 0 ? a.episodes : scenarios.back().episodes;
-    if (comm::size() > n)
-      throw std::runtime_error("mpirun -np " + std::to_string(comm::size()) + ": more ranks than the " +
+    if (ranks > n)
+      throw std::runtime_error("mpirun -np " + std::to_string(ranks) + ": more ranks than the " +
                                std::to_string(n) + " episodes of " + path);
   }
   std::vector<LoadedPolicy> loaded;
@@ -213,7 +213,7 @@ reports::EvalReport evaluate(const EvalArgs& a, const std::string& sub) {
   report.command_line = a.command_line.empty() ? command_line(a, sub) : a.command_line;
   report.seed = a.seed;
   if (a.episodes > 0) report.episodes = a.episodes;
-  report.ranks = comm::size();
+  report.ranks = ranks;
   report.threads = a.threads > 0 ? a.threads
                                  : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   report.build = reports::this_build(git_rev());
@@ -227,7 +227,7 @@ reports::EvalReport evaluate(const EvalArgs& a, const std::string& sub) {
 
   std::printf("gear %s: %zu policies x %zu scenarios, %d threads", sub.c_str(), loaded.size(),
               scenarios.size(), report.threads);
-  if (comm::size() > 1) std::printf(" on each of %d MPI ranks", comm::size());
+  if (ranks > 1) std::printf(" on each of %d MPI ranks", ranks);
   std::printf("\n");
   std::printf("  %-22s %-16s %-4s %6s  %-26s  %-12s  %s\n", "policy", "scenario", "split",
               "eps", "success [95 % Wilson]", "", "primary error (mean)");
@@ -239,7 +239,7 @@ reports::EvalReport evaluate(const EvalArgs& a, const std::string& sub) {
         geometric = std::make_unique<harness::GeometricController>(physics::preset(sc.preset),
                                                                    sc.task_params);
       const harness::Policy& policy = lp.agent_policy ? *lp.agent_policy : *geometric;
-      harness::RunResult rr = run_on_ranks(sc, policy, opt);
+      harness::RunResult rr = run_on_ranks(sc, policy, opt, ranks);
       reports::TaskRun run;
       run.scenario = static_cast<int>(s);
       run.metrics = metrics::compute_task_metrics(sc.task, rr.episodes);

@@ -24,6 +24,8 @@ struct EvalArgs {
   std::string paper_table;
   bool plots = true;
   std::string command_line;           // recorded in the report ("": rebuilt from the above)
+  bool local = false;                 // this process alone runs every episode, also under
+                                      // mpirun (each rank of ablate train its own run)
 };
 
 // validates everything, runs every policy on every scenario, returns the report; `sub`

@@ -2,6 +2,7 @@
 #pragma once
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -19,6 +20,15 @@ inline std::string read_text(const std::filesystem::path& p) {
 // refuses a path that is not a readable regular file, naming the flag (bad input: exit 1)
 inline void require_file(const std::string& flag, const std::filesystem::path& p) {
   if (!std::filesystem::is_regular_file(p)) throw std::runtime_error(flag + " " + p.string() + ": no such file");
+}
+
+// a JSON file; a parse error names the file
+inline nlohmann::json read_json(const std::filesystem::path& p) {
+  try {
+    return nlohmann::json::parse(read_text(p));
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(p.string() + ": not valid JSON: " + e.what());
+  }
 }
 
 inline void write_text(const std::filesystem::path& p, const std::string& text) {

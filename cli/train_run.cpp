@@ -1,5 +1,6 @@
 // Running a training recipe into a run directory (cli/train_run.h): one stage as a plain
-// run, or the stages of a recipe one after the other, each resumable.
+// run, or the stages of a recipe one after the other, each resumable, then the recipe's
+// selection of the run's policy among its snapshots, if it has one.
 #include "cli/train_run.h"
 
 #include <signal.h>
@@ -111,14 +112,6 @@ class Progress {
   std::string label_;
   bool tty_;
 };
-
-json read_json(const fs::path& p) {
-  try {
-    return json::parse(read_text(p));
-  } catch (const json::exception& e) {
-    throw std::runtime_error(p.string() + ": not valid JSON: " + e.what());
-  }
-}
 
 // where a stage sits in the whole run: added to its log's iteration, steps and wall_s
 struct Offset {
@@ -409,6 +402,13 @@ void run_single(const TrainArgs& a) {
 
 // ---- a staged recipe ----
 
+// DIR/policy from a finished policy file, by copy and rename (a crash leaves no half file)
+void install_policy(const fs::path& from, const fs::path& out) {
+  const fs::path tmp = out / "policy.tmp";
+  fs::copy_file(from, tmp, fs::copy_options::overwrite_existing);
+  fs::rename(tmp, out / "policy");
+}
+
 // the recipe's `select` (policies/train_recipe.h): every candidate on the scenarios, the
 // best into DIR/policy, what was measured into DIR/selection.json
 void select_policy(const fs::path& out, const json& record, const fs::path& final_policy, long long final_steps,
@@ -423,23 +423,39 @@ void select_policy(const fs::path& out, const json& record, const fs::path& fina
     std::string policy;
   };
   std::vector<Candidate> cands;
-  if (fs::is_directory(out / "snapshots")) {
-    for (int k = 1; k < count; ++k) {
-      const fs::path info = out / "snapshots" / ("snap" + std::to_string(k) + ".json");
-      if (!fs::exists(info)) continue;
-      const json j = read_json(info);
+  // every snapshot before the last must be there: a missing one would shrink the choice
+  for (int k = 1; k < count; ++k) {
+    const fs::path info = out / "snapshots" / ("snap" + std::to_string(k) + ".json");
+    const fs::path policy = out / "snapshots" / ("snap" + std::to_string(k) + ".policy");
+    for (const fs::path& f : {info, policy})
+      if (!fs::is_regular_file(f))
+        throw std::runtime_error(f.string() + ": missing (the recipe's select chooses among the run's snapshots)");
+    const json j = read_json(info);
+    try {
       if (j.at("stage").get<std::string>() != stage) continue;
-      cands.push_back({k, j.at("steps").get<long long>(), j.at("wall_s").get<double>(),
-                       (out / "snapshots" / ("snap" + std::to_string(k) + ".policy")).string()});
+      cands.push_back({k, j.at("steps").get<long long>(), j.at("wall_s").get<double>(), policy.string()});
+    } catch (const json::exception& e) {
+      throw std::runtime_error(info.string() + ": " + e.what());
     }
   }
   cands.push_back({count, final_steps, final_wall_s, final_policy.string()});
   EvalArgs e;
-  for (const json& sc : sel.at("scenarios")) e.scenarios.push_back(sc.at("path").get<std::string>());
+  for (std::size_t i = 0; i < sel.at("scenarios").size(); ++i) {
+    const json& sc = sel["scenarios"][i];
+    const std::string p = sc.at("path").get<std::string>();
+    // the scenarios the run was started with, not an edited copy
+    if (harness::sha256_file(p) != sc.at("sha256").get<std::string>())
+      throw std::runtime_error((out / "config.json").string() + ": select.scenarios[" + std::to_string(i) + "]: " +
+                               p + " changed since the run started (sha256 differs)");
+    e.scenarios.push_back(p);
+  }
   e.episodes = sel.at("episodes").get<int>();
   e.threads = record.at("threads").get<int>();
   e.record = 0;
   e.plots = false;
+  // a run split over the ranks selects on all of them together; ablate train's ranks each
+  // select for their own run
+  e.local = !comm::split_training();
   const auto t0 = std::chrono::steady_clock::now();
   json rows = json::array();
   int best = -1;
@@ -486,9 +502,7 @@ void select_policy(const fs::path& out, const json& record, const fs::path& fina
                        {"git_rev", git_rev()}};
   write_text(out / "selection.json.tmp", report.dump(2) + "\n");
   fs::rename(out / "selection.json.tmp", out / "selection.json");
-  const fs::path tmp = out / "policy.tmp";
-  fs::copy_file(chosen.policy, tmp, fs::copy_options::overwrite_existing);
-  fs::rename(tmp, out / "policy");
+  install_policy(chosen.policy, out);
   std::cout << "train: select: " << (chose_final ? std::string("the final policy") : "snapshot " + std::to_string(chosen.k))
             << " (mean success " << 100 * best_mean << " % on " << e.scenarios.size() << " scenarios, "
             << e.episodes << " episodes each; " << static_cast<int>(seconds + 0.5) << " s) -> "
@@ -563,9 +577,7 @@ void run_stages(const fs::path& out, long long threads_check) {
   if (record.contains("select")) {
     select_policy(out, record, last_policy, off.steps, off.wall_s);  // writes DIR/policy last: the run is finished after it
   } else {
-    const fs::path tmp = out / "policy.tmp";
-    fs::copy_file(last_policy, tmp, fs::copy_options::overwrite_existing);
-    fs::rename(tmp, out / "policy");
+    install_policy(last_policy, out);
   }
   std::cout << "train: " << variant << " " << off.steps << " steps in " << n << " stages, " << fmt_duration(off.wall_s)
             << ", policy " << (out / "policy").string() << ", curves in " << (out / "curves").string() << "\n";

@@ -7,7 +7,7 @@
 // DIR/stages/<i>-<name>/, started from the previous stage's policy; DIR/config.json lists
 // the stages with their resolved configs and where each starts (steps, wall seconds);
 // DIR/train_log.csv is the stages' logs end to end (iteration, steps and wall_s continued
-// across stages); DIR/policy is the last stage's. --resume finds the first unfinished
+// across stages); DIR/policy is the last stage's (or the selection's, below). --resume finds the first unfinished
 // stage and continues it from its checkpoint (or starts it from the previous policy).
 // Optional snapshots: DIR/snapshots/snap<k>.policy (+ .json: steps, wall_s, stage) at
 // every k/K of the whole run's steps, for time-to-quality curves. A recipe's `select`

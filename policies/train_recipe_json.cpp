@@ -1,6 +1,7 @@
 // JSON for TrainRecipe (policies/train_recipe.h): a plain training config, or one with a
 // `stages` list whose entries override the shared keys. Every stage is read by the strict
 // training-config reader, so its messages name the stage ("stages[1].guide.coef").
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <set>
@@ -42,6 +43,8 @@ SnapshotSelect select_from_json(const json& j, const std::set<std::string>& stag
   for (std::size_t i = 0; i < sc.size(); ++i) {
     if (!sc[i].is_string() || sc[i].get<std::string>().empty())
       fail(source, "select.scenarios[" + std::to_string(i) + "]", "must be a file name, got " + harness::json_excerpt(sc[i]));
+    if (std::find(s.scenarios.begin(), s.scenarios.end(), sc[i].get<std::string>()) != s.scenarios.end())
+      fail(source, "select.scenarios[" + std::to_string(i) + "]", "lists " + sc[i].get<std::string>() + " twice");
     s.scenarios.push_back(sc[i].get<std::string>());
   }
   const auto positive = [&](const char* k, long long lo, long long hi) {
@@ -70,6 +73,8 @@ TrainRecipe train_recipe_from_json_text(const std::string& text, const std::stri
     throw TrainConfigError(source + ": not valid JSON: " + e.what());
   }
   TrainRecipe r;
+  if (j.is_object() && j.contains("select") && !j.contains("stages"))
+    fail(source, "select", "chooses among a staged run's snapshots: give a 'stages' list");
   if (!j.is_object() || !j.contains("stages")) {
     r.stages.push_back({"train", train_config_from_json_text(text, source)});
     return r;
@@ -77,8 +82,9 @@ TrainRecipe train_recipe_from_json_text(const std::string& text, const std::stri
   r.staged = true;
   const json stages = j["stages"];
   j.erase("stages");
+  const bool has_select = j.contains("select");
   json select;
-  if (j.contains("select")) {
+  if (has_select) {
     select = j["select"];
     j.erase("select");
   }
@@ -124,7 +130,7 @@ TrainRecipe train_recipe_from_json_text(const std::string& text, const std::stri
     st.config.seed = stage_seed(shared.seed, static_cast<int>(i));
     r.stages.push_back(std::move(st));
   }
-  if (!select.is_null()) r.select = select_from_json(select, names, source);
+  if (has_select) r.select = select_from_json(select, names, source);
   return r;
 }
 

@@ -112,7 +112,8 @@ TEST_F(Ablate, ARecipeChangeKeepsTheSameTrainingAndRetrainsTheRest) {
   EXPECT_NE(re.out.find(w2.string() + " is not a run of"), std::string::npos) << re.out;
   EXPECT_NE(re.out.find("(snapshots missing): starting again"), std::string::npos) << re.out;
   EXPECT_TRUE(fs::exists(w2 / "selection.json"));
-  EXPECT_NE(slurp(w2 / "train_log.csv"), log2);  // trained again (same rows, new wall times)
+  EXPECT_FALSE(json::parse(slurp(w2 / "config.json")).contains("recipe_changed"));  // trained again
+  EXPECT_EQ(json::parse(slurp(w2 / "config.json")).at("config_sha256"), rec.at("config_sha256"));
   EXPECT_EQ(csv_column(w2 / "train_log.csv", "steps"), csv_column(tmp / "policies/emlp-multihead-film/seed1/train_log.csv", "steps"));
 
   const GearRun ev = gear("ablate eval --campaign '" + c.string() + "' --out '" + (tmp / "r1").string() + "' --no-plots");

@@ -66,7 +66,7 @@ TEST_F(Export, BenchCompilesAndCountsActions) {
   EXPECT_EQ(cc.rc, 1);
   EXPECT_EQ(std::count(cc.err.begin(), cc.err.end(), '\n'), 1) << cc.err;
   EXPECT_NE(cc.err.find("compiling the exported header failed"), std::string::npos) << cc.err;
-  EXPECT_NE(cc.err.find("/nonexistent/cc"), std::string::npos) << cc.err;
+  EXPECT_NE(cc.err.find("not found)"), std::string::npos) << cc.err;  // the shell's own words
 }
 
 TEST_F(Export, BadInputWritesNothing) {

@@ -99,6 +99,29 @@ TEST_F(Mpi, AblateTrainSpreadsRunsOverRanks) {
     for (const char* s : {"seed1", "seed2"}) EXPECT_TRUE(fs::exists(tmp / "policies" / v / s / "policy")) << v << s;
 }
 
+// with a recipe that selects its policy, every rank selects for its own run alone: the
+// selection of a run trained on a rank equals that of the same run trained in one process
+TEST_F(Mpi, AblateTrainRanksSelectTheirOwnRuns) {
+  const fs::path c = tiny_campaign(tmp);
+  json r = json::parse(slurp(tmp / "recipe.json"));
+  r["select"] = {{"scenarios", {"scenarios/smoke/hover.json"}}, {"episodes", 8}, {"snapshots", 2}, {"stage", "tune"}};
+  std::ofstream(tmp / "recipe.json") << r.dump(2);
+  const GearRun m = mpi(2, "ablate train --campaign '" + c.string() + "' --max-runs 3");
+  ASSERT_EQ(m.rc, 0) << m.err;
+  const GearRun one = gear("train --variant mlp-multihead-film --config '" + (tmp / "recipe.json").string() +
+                           "' --seed 1 --threads 1 --out '" + (tmp / "direct").string() + "'");
+  ASSERT_EQ(one.rc, 0) << one.err;
+  const auto candidates = [](const fs::path& f) {
+    json c = json::parse(slurp(f)).at("candidates");
+    for (auto& x : c) x.erase("policy"), x.erase("wall_s");
+    return c;
+  };
+  EXPECT_EQ(candidates(tmp / "policies/mlp-multihead-film/seed1/selection.json"),
+            candidates(tmp / "direct/selection.json"));
+  EXPECT_TRUE(fs::exists(tmp / "policies/emlp-multihead-film/seed1/selection.json"));  // rank 1's run
+  EXPECT_TRUE(fs::exists(tmp / "policies/mlp-multihead-film/seed2/selection.json"));   // rank 0's second
+}
+
 TEST_F(Mpi, JobsTheRanksCannotSplitFailFromRankZero) {
   const GearRun few = mpi(2, "eval --policy geometric --scenario scenarios/smoke/hover.json --episodes 1 --out " +
                                  (tmp / "out").string());

@@ -138,9 +138,8 @@ TEST_F(TrainStages, SelectKeepsTheBestCandidateOnTheScenarios) {
   ASSERT_EQ(train(recipe(), plain, "--seed 3").rc, 0);
   EXPECT_EQ(deterministic_rows(plain / "train_log.csv"), deterministic_rows(a / "train_log.csv"));
   EXPECT_EQ(slurp(plain / "policy"), slurp(a / "stages/1-tune/policy"));
-  // an interrupted selection is done again on --resume
+  // an interrupted selection (selection.json written, the policy not yet) is done again on --resume
   fs::remove(a / "policy");
-  fs::remove(a / "selection.json");
   const GearRun again = gear("train --out '" + a.string() + "' --resume");
   ASSERT_EQ(again.rc, 0) << again.err;
   EXPECT_EQ(json::parse(slurp(a / "selection.json")).at("candidates"), cands);
@@ -229,6 +228,23 @@ TEST_F(TrainStages, RefusesWhatMakesNoSenseWritingNothing) {
   refused({{"snapshots", 1}}, "", "recipe.json: select.snapshots: must be an integer");
   refused({{"scenarios", {(tmp / "none.json").string()}}}, "", "recipe.json: select.scenarios[0]: ");
   refused(json::object(), "--snapshots 5", "--snapshots 5: ");
+  refused({{"scenarios", {kSrc + "/scenarios/smoke/hover.json", kSrc + "/scenarios/smoke/hover.json"}}}, "",
+          "recipe.json: select.scenarios[1]: lists");
+  refused({{"stage", nullptr}}, "", "recipe.json: select.stage");
+  json plain = json::parse(slurp(kSrc + "/policies/configs/hover_smoke.json"));
+  plain["select"] = select;
+  std::ofstream(tmp / "plain.json") << plain.dump();
+  const GearRun p = train(tmp / "plain.json", tmp / "p");
+  EXPECT_EQ(p.rc, 1);
+  EXPECT_NE(p.err.find("plain.json: select: chooses among a staged run's snapshots"), std::string::npos) << p.err;
+  EXPECT_FALSE(fs::exists(tmp / "p"));
+  json null_select = json::parse(slurp(recipe()));
+  null_select["select"] = nullptr;
+  std::ofstream(tmp / "null.json") << null_select.dump();
+  const GearRun n = train(tmp / "null.json", tmp / "n");
+  EXPECT_EQ(n.rc, 1);
+  EXPECT_NE(n.err.find("null.json: select: must be an object"), std::string::npos) << n.err;
+  EXPECT_FALSE(fs::exists(tmp / "n"));
 
   const GearRun variant = gear("train --variant nope --config '" + cfg.string() + "' --out '" + (tmp / "v").string() + "'");
   EXPECT_EQ(variant.rc, 1);
