@@ -42,12 +42,15 @@ void run_average(const std::vector<std::string>& paths, const std::string& out) 
                                         {"inputs", inputs},
                                         {"git_rev", git_rev()}}
                              .dump(2) + "\n");
+  const std::string agent_tmp = out + ".new";
   try {
-    agent->save(out);
+    agent->save(agent_tmp);
   } catch (...) {
     std::remove(record_tmp.c_str());
     throw;
   }
+  // both files are complete before either replaces what --out held
+  fs::rename(agent_tmp, out);
   fs::rename(record_tmp, record_path);
   std::cout << "average: " << paths.size() << " " << agent->variant() << " agents -> " << out << " (record "
             << record_path << ", policy sha256 " << harness::sha256_file(out) << ")\n";
