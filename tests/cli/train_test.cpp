@@ -117,8 +117,13 @@ TEST_F(GearCli, CurvesRefuseLogsOfDifferentVariants) {
                                (tmp / "r2" / "train_log.csv").string() + "' --out '" + (tmp / "c").string() + "'");
   EXPECT_EQ(recipes.rc, 1);
   EXPECT_NE(recipes.err.find("(sha256 aaaaaaaaaaaa)"), std::string::npos) << recipes.err;
-  const GearRun seeds = gear("curves --log policies/emlp-multihead-film/seed1/train_log.csv --log "
-                             "policies/emlp-multihead-film/seed2/train_log.csv --out '" + (tmp / "c").string() + "'");
+  // two seeds of one variant and recipe (copies of one committed run, so that the campaign
+  // re-publishing a seed with a new recipe cannot change what this test sees)
+  fs::create_directories(tmp / "r3");
+  fs::copy_file(tmp / "r1" / "train_log.csv", tmp / "r3" / "train_log.csv");
+  fs::copy_file(tmp / "r1" / "config.json", tmp / "r3" / "config.json");
+  const GearRun seeds = gear("curves --log '" + (tmp / "r1" / "train_log.csv").string() + "' --log '" +
+                             (tmp / "r3" / "train_log.csv").string() + "' --out '" + (tmp / "c").string() + "'");
   EXPECT_EQ(seeds.rc, 0) << seeds.err;
 }
 
