@@ -231,20 +231,20 @@ TEST_F(TrainStages, RefusesWhatMakesNoSenseWritingNothing) {
   refused({{"scenarios", {kSrc + "/scenarios/smoke/hover.json", kSrc + "/scenarios/smoke/hover.json"}}}, "",
           "recipe.json: select.scenarios[1]: lists");
   refused({{"stage", nullptr}}, "", "recipe.json: select.stage");
+  // a whole config file that is refused, naming the file and the key
+  const auto refused_file = [&](const std::string& name, const json& cfg, const std::string& want) {
+    std::ofstream(tmp / name) << cfg.dump();
+    const GearRun g = train(tmp / name, tmp / "f");
+    EXPECT_EQ(g.rc, 1) << want;
+    EXPECT_NE(g.err.find(name + ": " + want), std::string::npos) << g.err;
+    EXPECT_FALSE(fs::exists(tmp / "f")) << want;
+  };
   json plain = json::parse(slurp(kSrc + "/policies/configs/hover_smoke.json"));
   plain["select"] = select;
-  std::ofstream(tmp / "plain.json") << plain.dump();
-  const GearRun p = train(tmp / "plain.json", tmp / "p");
-  EXPECT_EQ(p.rc, 1);
-  EXPECT_NE(p.err.find("plain.json: select: chooses among a staged run's snapshots"), std::string::npos) << p.err;
-  EXPECT_FALSE(fs::exists(tmp / "p"));
+  refused_file("plain.json", plain, "select: chooses among a staged run's snapshots");
   json null_select = json::parse(slurp(recipe()));
   null_select["select"] = nullptr;
-  std::ofstream(tmp / "null.json") << null_select.dump();
-  const GearRun n = train(tmp / "null.json", tmp / "n");
-  EXPECT_EQ(n.rc, 1);
-  EXPECT_NE(n.err.find("null.json: select: must be an object"), std::string::npos) << n.err;
-  EXPECT_FALSE(fs::exists(tmp / "n"));
+  refused_file("null.json", null_select, "select: must be an object");
 
   const GearRun variant = gear("train --variant nope --config '" + cfg.string() + "' --out '" + (tmp / "v").string() + "'");
   EXPECT_EQ(variant.rc, 1);
