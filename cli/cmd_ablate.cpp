@@ -93,7 +93,7 @@ std::string training_mismatch(const policies::Campaign& c, const policies::Campa
     if (train_run_finished(work.string()))
       for (int k = 1; k < k_count; ++k)
         for (const char* ext : {".json", ".policy"})
-          if (!fs::exists(work / "snapshots" / ("snap" + std::to_string(k) + ext))) return "snapshots missing";
+          if (!fs::exists(snapshot_file(work, k, ext))) return "snapshots missing";
   }
   return "";
   } catch (const json::exception& e) {
@@ -113,7 +113,8 @@ void adopt_work_run(const policies::Campaign& c, const fs::path& work) {
   fs::remove(work / "selection.json");
   rec["recipe_changed"].push_back({{"from", rec.at("config_file")},
                                    {"from_sha256", rec.value("config_sha256", std::string())},
-                                   {"git_rev", git_rev()}});
+                                   {"git_rev", git_rev()},
+                                   {"build", build_record()}});
   rec["config_file"] = c.recipe;
   rec["config_sha256"] = harness::sha256_file(c.recipe);
   rec.erase("select");
@@ -130,10 +131,9 @@ struct Cost {
 
 Cost cost_of(const fs::path& log) {
   std::istringstream in(read_text(log));
-  std::string line, cell;
+  std::string line;
   std::getline(in, line);
-  std::vector<std::string> head;
-  for (std::istringstream h(line); std::getline(h, cell, ',');) head.push_back(cell);
+  const std::vector<std::string> head = split_csv_line(line);
   auto col = [&](const char* name) {
     const auto it = std::find(head.begin(), head.end(), name);
     if (it == head.end()) throw std::runtime_error(log.string() + ": no column " + name);
@@ -144,8 +144,7 @@ Cost cost_of(const fs::path& log) {
   Cost c;
   std::vector<double> sps;
   while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    for (std::istringstream r(line); std::getline(r, cell, ',');) cells.push_back(cell);
+    const std::vector<std::string> cells = split_csv_line(line);
     if (cells.size() < head.size()) continue;
     c.iterations = std::stoll(cells[it_c]);
     c.steps = std::stoll(cells[st_c]);
@@ -158,6 +157,21 @@ Cost cost_of(const fs::path& log) {
     c.sps_median = sps[sps.size() / 2];
   }
   return c;
+}
+
+// what differs between the build a run started with and a resumed part's ("" when nothing
+// recorded does; two builds of one revision's modified working tree look the same)
+std::string build_difference(const json& start, const json& part) {
+  if (!start.is_object() || !part.is_object()) return "its build is not recorded";
+  std::vector<std::string> d;
+  const std::string rev0 = start.value("git_rev", ""), rev1 = part.value("git_rev", "");
+  if (rev0 != rev1) d.push_back("another revision (" + rev1 + ")");
+  for (const char* key : {"cpu", "libc", "compiler", "simd", "build_type"})
+    if (start.value(key, "") != part.value(key, ""))
+      d.push_back(std::string("another ") + key + " (" + part.value(key, "") + ")");
+  std::string out;
+  for (const std::string& x : d) out += (out.empty() ? "" : ", ") + x;
+  return out;
 }
 
 std::string training_md(const policies::Campaign& c, const policies::CampaignRun& r, const fs::path& work,
@@ -182,9 +196,22 @@ std::string training_md(const policies::Campaign& c, const policies::CampaignRun
                 cost.steps, cost.iterations, cost.wall_s, cost.cpu_s, cost.sps_median, c.threads,
                 std::thread::hardware_concurrency());
   md << buf;
+  if (rec.contains("build")) {  // runs from before 2026-12-18 did not record it
+    const json& b = rec["build"];
+    md << "- Machine at the start: " << b.value("cpu", "?") << ", " << b.value("libc", "?") << "; build "
+       << b.value("compiler", "?") << ", " << b.value("simd", "?") << ". The run repeats bit for bit with this "
+       << "build on this kind of CPU and " << c.threads << " threads (docs/training.md, \"Reproducing a run\").\n";
+  }
   if (rec.contains("resumed") && !rec["resumed"].empty()) {
-    md << "- Resumed " << rec["resumed"].size() << " time(s) (`config.json` lists them); resumed rows equal the "
-       << "uninterrupted run's.\n";
+    std::string differ;
+    for (std::size_t i = 0; i < rec["resumed"].size(); ++i) {
+      const std::string d = build_difference(rec.value("build", json()), rec["resumed"][i].value("build", json()));
+      if (!d.empty()) differ += (differ.empty() ? "" : "; ") + ("part " + std::to_string(i + 2) + ": " + d);
+    }
+    md << "- Resumed " << rec["resumed"].size() << " time(s) (`config.json` lists them); "
+       << (differ.empty() ? "with the same build on the same CPU, so the resumed rows equal the uninterrupted run's.\n"
+                          : differ + " — so the rows after such a resume can depart from an uninterrupted run's, "
+                                     "and the difference grows with training.\n");
   }
   if (rec.contains("stages")) {
     md << "- Stages (`config.json` holds each stage's resolved config):";

@@ -3,7 +3,9 @@
 // steps and wall seconds) on the given scenarios and writes, into --out (all or nothing),
 // time_to_quality.csv (run, k, steps, wall_s, success rate per scenario and their mean)
 // and time_to_quality.png (mean success rate against training wall seconds, one line per
-// run). Used to compare training recipes by cost (docs/training.md).
+// run). --from-csv adds the rows of earlier time_to_quality.csv files to both, without
+// evaluating them again (runs measured in other sessions, whose folders are gone). Used to
+// compare training recipes by cost (docs/training.md).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +21,7 @@
 
 #include "cli/commands.h"
 #include "cli/eval_run.h"
+#include "cli/text_file.h"
 #include "policies/agent.h"
 #include "reports/quality_plot.h"
 
@@ -30,17 +33,97 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 struct QualityArgs {
-  std::vector<std::string> runs, labels, scenarios;
+  std::vector<std::string> runs, labels, scenarios, from_csv;
   int episodes = 256, threads = 0;
   std::string out;
 };
 
+const std::vector<std::string> kLeadColumns = {"run", "label", "k", "steps", "wall_s"};
+
+// the rows of earlier time_to_quality.csv files (one header for all of them), each cell
+// checked; adds one curve per (run, label) in the order the rows name them
+struct EarlierRows {
+  std::vector<std::string> header;
+  std::string rows;  // as read, each line ending in '\n'
+  std::vector<reports::QualityCurve> curves;
+};
+
+EarlierRows read_earlier(const std::vector<std::string>& files) {
+  EarlierRows e;
+  std::vector<std::string> keys;  // run + ',' + label of each curve added
+  for (const std::string& file : files) {
+    require_file("--from-csv", file);
+    std::istringstream in(read_text(file));
+    std::string line;
+    std::getline(in, line);
+    const std::vector<std::string> head = split_csv_line(line);
+    const bool shaped = head.size() >= kLeadColumns.size() + 2 && head.back() == "mean_success" &&
+                        std::equal(kLeadColumns.begin(), kLeadColumns.end(), head.begin());
+    if (!shaped)
+      throw std::runtime_error(file + ": line 1: not a time_to_quality.csv header (run,label,k,steps,wall_s,"
+                               "<scenario>_success...,mean_success)");
+    if (e.header.empty()) e.header = head;
+    if (head != e.header)
+      throw std::runtime_error(file + ": line 1: other columns than " + files[0] + "'s (" + line + ")");
+    for (int n = 2; std::getline(in, line); ++n) {
+      if (line.empty()) continue;
+      const std::vector<std::string> c = split_csv_line(line);
+      const std::string at = file + ": line " + std::to_string(n);
+      if (c.size() != head.size())
+        throw std::runtime_error(at + ": " + std::to_string(c.size()) + " cells, the header has " +
+                                 std::to_string(head.size()));
+      const auto limit = [](double x) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%g", x);
+        return std::string(buf);
+      };
+      const auto number = [&](std::size_t i, double lo, double hi) {
+        double v = 0;
+        std::size_t used = 0;
+        try {
+          v = std::stod(c[i], &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != c[i].size() || !std::isfinite(v) || v < lo || v > hi)
+          throw std::runtime_error(at + ": column '" + head[i] + "': '" + c[i] + "' is not a number in [" +
+                                   limit(lo) + ", " + limit(hi) + "]");
+        return v;
+      };
+      number(2, 1, 1e9);   // k
+      number(3, 0, 1e15);  // steps
+      const double wall = number(4, 0, 1e9);
+      for (std::size_t i = kLeadColumns.size(); i + 1 < head.size(); ++i) number(i, 0, 1);
+      const double mean = number(head.size() - 1, 0, 1);
+      const std::string key = c[0] + "," + c[1];
+      const auto it = std::find(keys.begin(), keys.end(), key);
+      const std::size_t at_curve = static_cast<std::size_t>(it - keys.begin());
+      if (it == keys.end()) {
+        keys.push_back(key);
+        e.curves.push_back({c[1], {}, {}});
+      }
+      reports::QualityCurve& curve = e.curves[at_curve];
+      curve.wall_s.push_back(wall);
+      curve.mean_success.push_back(mean);
+      e.rows += line + "\n";
+    }
+  }
+  return e;
+}
+
 void run_quality(const QualityArgs& a) {
+  if (a.runs.empty() && a.from_csv.empty()) throw std::runtime_error("give --run (with --scenario) or --from-csv");
+  if (!a.runs.empty() && a.scenarios.empty()) throw std::runtime_error("--run needs --scenario");
   if (!a.labels.empty() && a.labels.size() != a.runs.size())
     throw std::runtime_error("--label: give one per --run (" + std::to_string(a.runs.size()) + ")");
+  for (const auto* list : {&a.runs, &a.labels})  // cells of the CSV this writes
+    for (const std::string& x : *list)
+      if (x.find_first_of(",\n") != std::string::npos)
+        throw std::runtime_error((list == &a.runs ? "--run '" : "--label '") + x + "': no commas or newlines (a CSV cell)");
   if (fs::exists(a.out) && !fs::is_directory(a.out)) throw std::runtime_error("--out " + a.out + ": is a file");
   if (fs::is_directory(a.out) && !fs::is_empty(a.out) && !fs::exists(fs::path(a.out) / "time_to_quality.csv"))
     throw std::runtime_error("--out " + a.out + ": a non-empty directory that is not a time-to-quality report");
+  const EarlierRows early = read_earlier(a.from_csv);
   // every snapshot of every run, checked before the first episode
   struct Snap {
     int run = 0, k = 0;
@@ -100,12 +183,17 @@ void run_quality(const QualityArgs& a) {
       throw std::runtime_error("--run " + a.runs[s.run] + ": " + s.policy + " holds variant " + v +
                                ", the run's other snapshots " + run_variant[s.run]);
   }
-  if (snaps.empty()) throw std::runtime_error("--run: no snapshots found");
+  if (!a.runs.empty() && snaps.empty()) throw std::runtime_error("--run: no snapshots found");
 
+  std::vector<std::string> header = kLeadColumns;
+  for (const auto& s : a.scenarios) header.push_back(fs::path(s).stem().string() + "_success");
+  header.push_back("mean_success");
+  if (a.runs.empty()) header = early.header;
+  if (header != early.header && !early.header.empty())
+    throw std::runtime_error("--from-csv " + a.from_csv[0] + ": its scenario columns differ from --scenario's");
   std::ostringstream csv;
-  csv << "run,label,k,steps,wall_s";
-  for (const auto& s : a.scenarios) csv << "," << fs::path(s).stem().string() << "_success";
-  csv << ",mean_success\n";
+  for (std::size_t i = 0; i < header.size(); ++i) csv << (i ? "," : "") << header[i];
+  csv << "\n" << early.rows;
   std::vector<reports::QualityCurve> curves(a.runs.size());
   for (std::size_t r = 0; r < a.runs.size(); ++r) curves[r].label = a.labels.empty() ? a.runs[r] : a.labels[r];
   for (const Snap& s : snaps) {
@@ -146,6 +234,7 @@ void run_quality(const QualityArgs& a) {
     f << csv.str();
     if (!f) throw std::runtime_error("cannot write " + (stage / "time_to_quality.csv").string());
   }
+  curves.insert(curves.begin(), early.curves.begin(), early.curves.end());
   reports::write_quality_plot(curves, (stage / "time_to_quality.png").string());
   fs::remove_all(out);
   fs::rename(stage, out);
@@ -157,9 +246,11 @@ void run_quality(const QualityArgs& a) {
 void add_quality(CLI::App& app) {
   auto a = std::make_shared<QualityArgs>();
   auto* cmd = app.add_subcommand("quality", "time-to-quality curves: evaluate training runs' policy snapshots");
-  cmd->add_option("--run", a->runs, "training run directory with snapshots/ (repeat)")->required();
+  cmd->add_option("--run", a->runs, "training run directory with snapshots/ (repeat)");
   cmd->add_option("--label", a->labels, "legend label per --run");
-  cmd->add_option("--scenario", a->scenarios, "scenario files (e.g. scenarios/validation/*.json)")->required();
+  cmd->add_option("--scenario", a->scenarios, "scenario files (e.g. scenarios/validation/*.json), with --run");
+  cmd->add_option("--from-csv", a->from_csv,
+                  "rows of an earlier time_to_quality.csv to plot beside the runs, not evaluated again (repeat)");
   cmd->add_option("--episodes", a->episodes, "episodes per scenario and snapshot")->check(CLI::Range(1, 100000000))
       ->capture_default_str();
   cmd->add_option("--threads", a->threads, "worker threads (default 0 = all cores)")->check(CLI::Range(0, 256));

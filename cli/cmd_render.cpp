@@ -38,8 +38,12 @@ void run_render(const RenderArgs& a) {
     throw std::invalid_argument("--size '" + a.size + "': expected WIDTHxHEIGHT, e.g. 1280x720");
   o.width = std::stoi(m[1]);
   o.height = std::stoi(m[2]);
-  if (o.width < 16 || o.width > 7680 || o.height < 16 || o.height > 7680)
-    throw std::invalid_argument("--size '" + a.size + "': each side must be in [16, 7680] pixels");
+  // checked here too (reports::check_options would refuse it) so that the message names the flag
+  const auto side_ok = [](int px) { return px >= reports::kMinRenderSide && px <= reports::kMaxRenderSide; };
+  if (!side_ok(o.width) || !side_ok(o.height))
+    throw std::invalid_argument("--size '" + a.size + "': each side must be in [" +
+                                std::to_string(reports::kMinRenderSide) + ", " +
+                                std::to_string(reports::kMaxRenderSide) + "] pixels");
   o.fps = a.fps;
   o.trail_s = a.trail_s;
   o.strip_frames = a.strip;

@@ -1,4 +1,5 @@
-// Whole-file text reads and writes for the subcommands, with errors that name the file.
+// Whole-file text reads and writes for the subcommands, with errors that name the file, and
+// the cells of a CSV line.
 #pragma once
 #include <filesystem>
 #include <fstream>
@@ -6,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace gear::cli {
 
@@ -29,6 +31,14 @@ inline nlohmann::json read_json(const std::filesystem::path& p) {
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(p.string() + ": not valid JSON: " + e.what());
   }
+}
+
+// the cells of one line of the project's CSV files (plain commas: no quoting)
+inline std::vector<std::string> split_csv_line(const std::string& line) {
+  std::vector<std::string> cells;
+  std::string cell;
+  for (std::istringstream in(line); std::getline(in, cell, ',');) cells.push_back(cell);
+  return cells;
 }
 
 inline void write_text(const std::filesystem::path& p, const std::string& text) {

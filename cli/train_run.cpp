@@ -30,6 +30,7 @@
 #include "policies/train_config.h"
 #include "policies/train_recipe.h"
 #include "policies/trainer.h"
+#include "reports/results_json.h"
 #include "reports/training_curves.h"
 
 namespace gear::cli {
@@ -129,6 +130,7 @@ json run_record(const std::string& variant, const TrainConfig& c, const std::str
   j["seed"] = c.seed;
   j["threads"] = c.threads;
   j["git_rev"] = git_rev();
+  j["build"] = build_record();
   j["config_file"] = config_file;
   if (fs::is_regular_file(config_file)) j["config_sha256"] = harness::sha256_file(config_file);
   json tasks = json::array();
@@ -214,7 +216,7 @@ std::unique_ptr<Trainer> resume_run(const fs::path& dir, long long steps, int th
   for (const TrainLogRow& r : trainer->log()) csv += policies::format_train_log_row(r) + "\n";
   write_text(dir / "train_log.csv", csv);
   record["train_config"]["total_steps"] = cfg.total_steps;
-  record["resumed"].push_back({{"iteration", trainer->iteration()}, {"git_rev", git_rev()}});
+  record["resumed"].push_back({{"iteration", trainer->iteration()}, {"git_rev", git_rev()}, {"build", build_record()}});
   write_text(config_path, record.dump(2) + "\n");
   std::cerr << "train: resumed " << dir.string() << " at iteration " << trainer->iteration() << "\n";
   return trainer;
@@ -296,14 +298,6 @@ void train_to_end(Trainer& trainer, const fs::path& dir, const std::string& vari
                                  variant + " seed " + std::to_string(trainer.config().seed));
 }
 
-// the cells of one CSV line
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  for (std::istringstream in(line); std::getline(in, cell, ',');) cells.push_back(cell);
-  return cells;
-}
-
 // a stage's log rows, offset into the whole run; also returns where the stage ended
 std::string offset_log(const fs::path& stage_log, const Offset& off, Offset& end) {
   std::istringstream in(read_text(stage_log));
@@ -313,7 +307,7 @@ std::string offset_log(const fs::path& stage_log, const Offset& off, Offset& end
   end = off;
   while (std::getline(in, line)) {
     if (line.empty()) continue;
-    std::vector<std::string> c = split(line);
+    std::vector<std::string> c = split_csv_line(line);
     // iteration, steps, wall_s are the first three columns (policies/trainer_log.cpp)
     const std::int64_t it = std::stoll(c.at(0)) + off.iteration, st = std::stoll(c.at(1)) + off.steps;
     const double wall = std::stod(c.at(2)) + off.wall_s;
@@ -331,17 +325,16 @@ std::string offset_log(const fs::path& stage_log, const Offset& off, Offset& end
 // policy snapshots at k/K of the whole run (TrainArgs::snapshots)
 class Snapshots {
  public:
-  Snapshots(fs::path dir, int count, std::int64_t total) : dir_(std::move(dir)), count_(count), total_(total) {}
+  Snapshots(fs::path run, int count, std::int64_t total) : run_(std::move(run)), count_(count), total_(total) {}
   void start(std::int64_t steps) { last_ = steps; }
   void row(const Trainer& t, const TrainLogRow& whole, const std::string& stage) {
     for (int k = 1; k <= count_; ++k) {
       const std::int64_t at = (total_ * k + count_ - 1) / count_;
       if (last_ < at && whole.steps >= at) {
-        fs::create_directories(dir_);
-        const std::string stem = "snap" + std::to_string(k);
-        t.agent().save((dir_ / (stem + ".policy")).string());
+        fs::create_directories(snapshot_file(run_, k, ".json").parent_path());
+        t.agent().save(snapshot_file(run_, k, ".policy").string());
         const json info = {{"k", k}, {"of", count_}, {"steps", whole.steps}, {"wall_s", whole.wall_s}, {"stage", stage}};
-        write_text(dir_ / (stem + ".json"), info.dump(2) + "\n");
+        write_text(snapshot_file(run_, k, ".json"), info.dump(2) + "\n");
       }
     }
     last_ = whole.steps;
@@ -349,7 +342,7 @@ class Snapshots {
   bool on() const { return count_ > 0; }
 
  private:
-  fs::path dir_;
+  fs::path run_;
   int count_;
   std::int64_t total_, last_ = 0;
 };
@@ -388,7 +381,7 @@ void run_single(const TrainArgs& a) {
   }
   const json record = read_json(out / "config.json");
   // snapshot points of the run as started (a resume with more --steps does not move them)
-  Snapshots snaps(out / "snapshots", record.value("snapshots", 0),
+  Snapshots snaps(out, record.value("snapshots", 0),
                   record.value("snapshot_total_steps", trainer->config().total_steps));
   snaps.start(trainer->steps());
   RowHook hook;
@@ -425,8 +418,7 @@ void select_policy(const fs::path& out, const json& record, const fs::path& fina
   std::vector<Candidate> cands;
   // every snapshot before the last must be there: a missing one would shrink the choice
   for (int k = 1; k < count; ++k) {
-    const fs::path info = out / "snapshots" / ("snap" + std::to_string(k) + ".json");
-    const fs::path policy = out / "snapshots" / ("snap" + std::to_string(k) + ".policy");
+    const fs::path info = snapshot_file(out, k, ".json"), policy = snapshot_file(out, k, ".policy");
     for (const fs::path& f : {info, policy})
       if (!fs::is_regular_file(f))
         throw std::runtime_error(f.string() + ": missing (the recipe's select chooses among the run's snapshots)");
@@ -516,7 +508,7 @@ void run_stages(const fs::path& out, long long threads_check) {
   const json stages = record.at("stages");
   const int n = static_cast<int>(stages.size());
   const std::int64_t total = record.at("total_steps").get<std::int64_t>();
-  Snapshots snaps(out / "snapshots", record.value("snapshots", 0), total);
+  Snapshots snaps(out, record.value("snapshots", 0), total);
 
   Offset off;
   std::string combined = policies::train_log_header() + "\n";
@@ -623,6 +615,7 @@ void start_staged(const TrainArgs& a, policies::TrainRecipe recipe) {
   record["seed"] = seed;
   record["threads"] = recipe.stages[0].config.threads;
   record["git_rev"] = git_rev();
+  record["build"] = build_record();
   record["config_file"] = a.config;
   record["config_sha256"] = harness::sha256_file(a.config);
   record["total_steps"] = recipe.total_steps();
@@ -636,6 +629,9 @@ void start_staged(const TrainArgs& a, policies::TrainRecipe recipe) {
 }
 
 }  // namespace
+
+// its git_rev is the record's "git_rev" too, kept there for older readers
+json build_record() { return reports::build_json(reports::this_build(git_rev())); }
 
 json select_record(const policies::TrainRecipe& recipe, const std::string& config_path) {
   json select = {{"episodes", recipe.select.episodes}, {"stage", recipe.select.stage}, {"scenarios", json::array()}};
@@ -686,7 +682,7 @@ void run_train(const TrainArgs& a) {
       throw std::runtime_error("--variant " + a.variant + " differs from the run's " + saved + " (" +
                                config_path.string() + ")");
     }
-    record["resumed"].push_back({{"git_rev", git_rev()}});
+    record["resumed"].push_back({{"git_rev", git_rev()}, {"build", build_record()}});
     write_text(config_path, record.dump(2) + "\n");
     return run_stages(out, a.threads);
   }

@@ -13,6 +13,7 @@
 // every k/K of the whole run's steps, for time-to-quality curves. A recipe's `select`
 // makes DIR/policy the best of its candidates on its scenarios (DIR/selection.json).
 #pragma once
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -33,6 +34,16 @@ struct TrainArgs {
 // throws with a message naming the file and key at fault; writes nothing before every
 // input has been checked
 void run_train(const TrainArgs& a);
+
+// snapshot k of the run in DIR: DIR/snapshots/snap<k><ext>, ext ".policy" or ".json"
+inline std::filesystem::path snapshot_file(const std::filesystem::path& run, int k, const char* ext) {
+  return run / "snapshots" / ("snap" + std::to_string(k) + ext);
+}
+
+// the build and the machine this process runs on, as config.json records them (a run's
+// start, each resumed part, each recipe change): rows repeat bit for bit only with the same
+// build on the same kind of CPU and the same --threads (docs/training.md)
+nlohmann::json build_record();
 
 // true when DIR holds a finished run (its policy written after the last stage)
 bool train_run_finished(const std::string& dir);

@@ -28,6 +28,10 @@ struct AgentConfig {
   bool mirror = false;          // reflection canonicalisation of the actor (below)
 };
 
+// the largest sizes an agent file may declare (checked before anything is allocated)
+inline constexpr int kMaxAgentWidth = 4096;  // hidden and film_hidden
+inline constexpr int kMaxAgentLayers = 16;
+
 // Reflection canonicalisation (AgentConfig::mirror, docs/networks.md): a Roll or Rotate
 // column whose command scalar is negative (−N, −v) is reflected through the body x-z plane
 // (y → −y) before the actor's normaliser and network see it, and the actor's mean is

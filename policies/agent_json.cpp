@@ -216,11 +216,12 @@ std::unique_ptr<Agent> load_agent(const std::string& path) {
     // (the mirror_h10 fine-tunes of docs/training.md) have it too, older ones none
     cfg.mirror = version >= 2 ? typed<bool>(path, h, "config.mirror") : c.value("mirror", false);
     // sizes are checked before anything is allocated: a forged header cannot ask for 2e9
-    if (cfg.hidden < 1 || cfg.hidden > 4096 || cfg.film_hidden < 1 || cfg.film_hidden > 4096 || cfg.layers < 1 ||
-        cfg.layers > 16)
+    if (cfg.hidden < 1 || cfg.hidden > kMaxAgentWidth || cfg.film_hidden < 1 || cfg.film_hidden > kMaxAgentWidth ||
+        cfg.layers < 1 || cfg.layers > kMaxAgentLayers)
       fail(path, "field 'config' (hidden " + std::to_string(cfg.hidden) + ", layers " + std::to_string(cfg.layers) +
-                     ", film_hidden " + std::to_string(cfg.film_hidden) +
-                     ") outside the limits: hidden and film_hidden in [1, 4096], layers in [1, 16]");
+                     ", film_hidden " + std::to_string(cfg.film_hidden) + ") outside the limits: hidden and " +
+                     "film_hidden in [1, " + std::to_string(kMaxAgentWidth) + "], layers in [1, " +
+                     std::to_string(kMaxAgentLayers) + "]");
     const long declared = typed<long>(path, h, "params.total");
     if (declared < 1 || static_cast<unsigned long>(declared) * 3 * sizeof(float) != bytes.size() - h0 - hlen - 8)
       fail(path, "field 'params.total' (" + std::to_string(declared) + ") does not match the payload of " +

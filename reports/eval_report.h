@@ -46,6 +46,8 @@ struct BuildInfo {
   std::string compiler;    // e.g. "GCC 12.2.0"
   std::string build_type;  // "Release" (NDEBUG) or "Debug"
   std::string simd;        // instruction-set extensions compiled in (AVX2, FMA, ...)
+  std::string cpu;         // the CPU it ran on: /proc/cpuinfo model name, family, model, stepping
+  std::string libc;        // the C library at run time (its libm decides exp, tanh, ... bit for bit)
 };
 
 struct EvalReport {
@@ -62,7 +64,9 @@ struct EvalReport {
   double wall_s = 0;        // evaluation time (excluding report writing)
 };
 
-// the build this translation unit was compiled with (git_rev supplied by the caller)
+// the build this translation unit was compiled with (git_rev supplied by the caller) and
+// the machine it runs on: a run repeats bit for bit only with the same build on the same
+// kind of CPU (docs/training.md, "Reproducing a run")
 BuildInfo this_build(const std::string& git_rev);
 
 }  // namespace gear::reports

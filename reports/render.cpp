@@ -42,9 +42,10 @@ FrameScene interpolate(const std::vector<harness::FlightSample>& s, double t, st
 void check_options(const RenderOptions& o) {
   if (!(o.fps >= 1 && o.fps <= 240))
     throw RenderError("render: fps " + std::to_string(o.fps) + " outside [1, 240]");
-  if (o.width < 16 || o.width > 7680 || o.height < 16 || o.height > 7680)
-    throw RenderError("render: size " + std::to_string(o.width) + "x" + std::to_string(o.height) +
-                      " outside [16, 7680] per side");
+  const auto side_ok = [](int px) { return px >= kMinRenderSide && px <= kMaxRenderSide; };
+  if (!side_ok(o.width) || !side_ok(o.height))
+    throw RenderError("render: size " + std::to_string(o.width) + "x" + std::to_string(o.height) + " outside [" +
+                      std::to_string(kMinRenderSide) + ", " + std::to_string(kMaxRenderSide) + "] per side");
   if (o.width % 2 || o.height % 2)
     throw RenderError("render: size " + std::to_string(o.width) + "x" + std::to_string(o.height) +
                       " must be even per side (MP4 encoders)");

@@ -15,6 +15,8 @@ namespace gear::reports {
 // the most frames one render writes (30 min of flight at 50 fps): a longer flight log is
 // refused before anything is written
 inline constexpr long long kMaxRenderFrames = 90000;
+// pixels per side of a frame: [kMinRenderSide, kMaxRenderSide] (8K at most)
+inline constexpr int kMinRenderSide = 16, kMaxRenderSide = 7680;
 
 struct RenderOptions {
   int width = 1280, height = 720;  // pixels

@@ -72,10 +72,7 @@ nlohmann::json results_json(const EvalReport& r) {
   j["threads"] = r.threads;
   j["ranks"] = r.ranks;
   j["git_rev"] = r.build.git_rev;
-  j["build"] = {{"git_rev", r.build.git_rev},
-                {"compiler", r.build.compiler},
-                {"build_type", r.build.build_type},
-                {"simd", r.build.simd}};
+  j["build"] = build_json(r.build);
   j["started_utc"] = r.started_utc;
   j["command_line"] = r.command_line;
   j["env_steps"] = r.env_steps;
@@ -94,6 +91,11 @@ nlohmann::json results_json(const EvalReport& r) {
         j["results"].push_back(std::move(row));
       }
   return j;
+}
+
+nlohmann::json build_json(const BuildInfo& b) {
+  return {{"git_rev", b.git_rev}, {"compiler", b.compiler}, {"build_type", b.build_type},
+          {"simd", b.simd},       {"cpu", b.cpu},           {"libc", b.libc}};
 }
 
 }  // namespace gear::reports

@@ -142,7 +142,7 @@ std::string summary_markdown(const EvalReport& r, const PaperTable* paper) {
 
   out << "\n## Run\n\n";
   out << "- git " << r.build.git_rev << ", " << r.build.compiler << ", " << r.build.build_type
-      << ", " << r.build.simd << "\n";
+      << ", " << r.build.simd << "; " << r.build.cpu << ", " << r.build.libc << "\n";
   out << "- " << r.threads << " threads" << (r.ranks > 1 ? " on each of " + std::to_string(r.ranks) + " MPI ranks" : "") << "; " << r.env_steps << " env steps in "
       << fmt("%.2f", r.wall_s) << " s = "
       << fmt("%.0f", r.wall_s > 0 ? r.env_steps / r.wall_s : 0.0) << " env-steps/s\n";

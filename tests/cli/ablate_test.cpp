@@ -44,21 +44,41 @@ TEST_F(Ablate, TrainsWhatIsMissingResumesAndEvaluatesAcrossSeeds) {
   const std::string md = slurp(p1 / "TRAINING.md");
   EXPECT_NE(md.find("--seed 1"), std::string::npos) << md;
   EXPECT_NE(md.find("16384 env steps"), std::string::npos) << md;
+  EXPECT_NE(md.find("- Machine at the start: "), std::string::npos) << md;  // the CPU and build it ran on
 
-  // the next run is interrupted inside its second stage (its policy files gone, the
-  // checkpoint kept); the campaign resumes it to the policy an uninterrupted run gives
+  // the next two runs are interrupted inside their second stage (their policy files gone,
+  // the checkpoint kept); the campaign resumes them to the policy an uninterrupted run gives
+  const auto interrupted = [&](const std::string& variant, int seed) {
+    const fs::path w = tmp / "work" / variant / ("seed" + std::to_string(seed));
+    const GearRun direct = gear("train --variant " + variant + " --config '" + (tmp / "recipe.json").string() +
+                                "' --seed " + std::to_string(seed) + " --threads 1 --out '" + w.string() + "'");
+    EXPECT_EQ(direct.rc, 0) << direct.err;
+    const std::string policy = slurp(w / "policy");
+    fs::remove(w / "policy");
+    fs::remove(w / "stages/1-tune/policy");
+    return policy;
+  };
   const fs::path w = tmp / "work/emlp-multihead-film/seed1";
-  const GearRun direct = gear("train --variant emlp-multihead-film --config '" + (tmp / "recipe.json").string() +
-                              "' --seed 1 --threads 1 --out '" + w.string() + "'");
-  ASSERT_EQ(direct.rc, 0) << direct.err;
-  const std::string want = slurp(w / "policy");
-  fs::remove(w / "policy");
-  fs::remove(w / "stages/1-tune/policy");
+  const std::string want = interrupted("emlp-multihead-film", 1), want2 = interrupted("mlp-multihead-film", 2);
+  // as if the first had started on another machine (config.json's build)
+  json rec = json::parse(slurp(w / "config.json"));
+  rec["build"]["cpu"] = "Other CPU (family 6 model 1 stepping 1)";
+  std::ofstream(w / "config.json") << rec.dump(2);
   const GearRun rest = gear("ablate train --campaign '" + c.string() + "'");
   ASSERT_EQ(rest.rc, 0) << rest.err;
   EXPECT_NE(rest.out.find("1 done, 3 to train"), std::string::npos) << rest.out;
   EXPECT_NE(rest.out.find("resumes " + w.string()), std::string::npos) << rest.out;
   EXPECT_EQ(slurp(tmp / "policies/emlp-multihead-film/seed1/policy"), want);
+  EXPECT_EQ(slurp(tmp / "policies/mlp-multihead-film/seed2/policy"), want2);
+  // TRAINING.md says whether the resumed parts ran on the start's build and CPU
+  const std::string md_other = slurp(tmp / "policies/emlp-multihead-film/seed1/TRAINING.md");
+  EXPECT_NE(md_other.find("- Machine at the start: Other CPU (family 6 model 1 stepping 1)"), std::string::npos)
+      << md_other;
+  EXPECT_NE(md_other.find("part 2: another cpu ("), std::string::npos) << md_other;
+  EXPECT_NE(md_other.find("can depart from an uninterrupted run's"), std::string::npos) << md_other;
+  const std::string md_same = slurp(tmp / "policies/mlp-multihead-film/seed2/TRAINING.md");
+  EXPECT_NE(md_same.find("with the same build on the same CPU, so the resumed rows equal"), std::string::npos)
+      << md_same;
   for (const char* v : {"mlp-multihead-film", "emlp-multihead-film"})
     for (const char* s : {"seed1", "seed2"}) EXPECT_TRUE(fs::exists(tmp / "policies" / v / s / "policy")) << v << s;
 

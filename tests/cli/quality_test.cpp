@@ -1,7 +1,9 @@
 // Tests of cli/cmd_quality.cpp: gear quality evaluates every snapshot of a run in k order
 // into time_to_quality.csv (+ .png); a snapshot record with a missing, mistyped or negative
 // field, a k listed twice, or a snapshot of another variant is refused naming the file and
-// field before any episode, and a previous report in --out is kept.
+// field before any episode, and a previous report in --out is kept; --from-csv plots the
+// rows of an earlier report beside new runs without evaluating them, and refuses a
+// malformed one naming the file, line and column.
 #include <nlohmann/json.hpp>
 #include <tuple>
 #include <vector>
@@ -75,6 +77,55 @@ TEST_F(Quality, RefusesBadSnapshotsBeforeAnyEpisode) {
   EXPECT_EQ(m.rc, 1);
   EXPECT_NE(m.err.find("holds variant mlp-backbone, the run's other snapshots mlp-film"), std::string::npos) << m.err;
   EXPECT_EQ(slurp(out / "time_to_quality.csv"), "earlier report\n");
+}
+
+TEST_F(Quality, EarlierRowsArePlottedBesideTheRunsWithoutEvaluation) {
+  const fs::path run = fake_run(tmp / "run", {{1, kFilm1, {{"k", 1}, {"steps", 1000}, {"wall_s", 10.0}}},
+                                              {2, kFilm2, {{"k", 2}, {"steps", 2000}, {"wall_s", 20.0}}}});
+  ASSERT_EQ(quality(run, tmp / "q").rc, 0);
+  const std::string earlier = slurp(tmp / "q/time_to_quality.csv");
+
+  // only earlier rows: nothing evaluated, the same table, a figure
+  const GearRun only = gear("quality --from-csv '" + (tmp / "q/time_to_quality.csv").string() + "' --out '" +
+                            (tmp / "q2").string() + "'");
+  ASSERT_EQ(only.rc, 0) << only.err;
+  EXPECT_EQ(only.out.find("quality:"), std::string::npos) << only.out;
+  EXPECT_EQ(slurp(tmp / "q2/time_to_quality.csv"), earlier);
+  EXPECT_TRUE(fs::exists(tmp / "q2/time_to_quality.png"));
+
+  // beside a run: the earlier rows first, then the run's, evaluated now
+  const GearRun both = gear("quality --run '" + run.string() + "' --label again --from-csv '" +
+                            (tmp / "q/time_to_quality.csv").string() +
+                            "' --scenario scenarios/smoke/hover.json --episodes 8 --threads 2 --out '" +
+                            (tmp / "q3").string() + "'");
+  ASSERT_EQ(both.rc, 0) << both.err;
+  EXPECT_EQ(csv_column(tmp / "q3/time_to_quality.csv", "k"), (std::vector<double>{1, 2, 1, 2}));
+  const std::vector<double> first = csv_column(tmp / "q/time_to_quality.csv", "mean_success");
+  std::vector<double> twice = first;  // the same snapshots, evaluated again with the same seeds
+  twice.insert(twice.end(), first.begin(), first.end());
+  EXPECT_EQ(csv_column(tmp / "q3/time_to_quality.csv", "mean_success"), twice);
+
+  // bad input: named by file, line and column; --out keeps what it had
+  const auto refused = [&](const std::string& args, const std::string& want) {
+    const GearRun r = gear("quality " + args + " --out '" + (tmp / "q2").string() + "'");
+    EXPECT_EQ(r.rc, 1) << args;
+    EXPECT_NE(r.err.find(want), std::string::npos) << r.err;
+    EXPECT_EQ(slurp(tmp / "q2/time_to_quality.csv"), earlier) << args;
+  };
+  const fs::path bad = tmp / "bad.csv";
+  std::string text = earlier;
+  text.replace(text.rfind(",20,") + 1, 2, "abc");  // the second row's wall_s
+  std::ofstream(bad) << text;
+  refused("--from-csv '" + bad.string() + "'", "bad.csv: line 3: column 'wall_s': 'abc' is not a number in [0, 1e+09]");
+  std::ofstream(bad) << "run,label,k,steps\n";
+  refused("--from-csv '" + bad.string() + "'", "bad.csv: line 1: not a time_to_quality.csv header");
+  refused("--from-csv '" + (tmp / "q/time_to_quality.csv").string() + "' --run '" + run.string() +
+              "' --scenario scenarios/smoke/flip.json",
+          "its scenario columns differ from --scenario's");
+  refused("--run '" + run.string() + "' --label a,b --scenario scenarios/smoke/hover.json",
+          "--label 'a,b': no commas or newlines");
+  refused("--from-csv '" + (tmp / "missing.csv").string() + "'", "--from-csv " + (tmp / "missing.csv").string());
+  refused("--episodes 8", "give --run (with --scenario) or --from-csv");
 }
 
 }  // namespace

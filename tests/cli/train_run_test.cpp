@@ -75,6 +75,10 @@ TEST_F(TrainStages, RunsEachStageFromThePreviousPolicy) {
   EXPECT_EQ(rec["stages"][0]["train_config"]["agent"]["mirror"], false);
   EXPECT_EQ(rec["stages"][1]["start"]["steps"], 8192);
   EXPECT_EQ(rec["stages"][1]["start"]["iteration"], 2);
+  // the build and machine that made it, beside the revision
+  EXPECT_EQ(rec.at("build").at("git_rev"), rec.at("git_rev"));
+  for (const char* key : {"compiler", "simd", "cpu", "libc"})
+    EXPECT_FALSE(rec.at("build").at(key).get<std::string>().empty()) << key;
   // the second stage started from the first one's policy, and says so
   const json tune = json::parse(slurp(a / "stages/1-tune/config.json"));
   EXPECT_EQ(tune.at("init").at("policy"), (a / "stages/0-base/policy").string());

@@ -22,6 +22,9 @@ TEST(ResultsJson, RequiredKeysAndRows) {
   EXPECT_EQ(j["policies"][1]["policy_sha256"], std::string(64, 'c'));
   EXPECT_TRUE(j["policies"][0]["policy_sha256"].is_null());
   EXPECT_EQ(j["git_rev"], "abc123");
+  for (const char* key : {"git_rev", "compiler", "build_type", "simd", "cpu", "libc"})
+    EXPECT_TRUE(j["build"].contains(key)) << key;
+  EXPECT_EQ(j["build"]["cpu"], r.build.cpu);
   ASSERT_EQ(j["scenarios"].size(), 2u);
   EXPECT_EQ(j["scenarios"][1]["path"], "scenarios/smoke/flip.json");
   EXPECT_EQ(j["scenarios"][1]["sha256"], std::string(64, 'b'));
