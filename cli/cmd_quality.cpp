@@ -48,6 +48,23 @@ struct EarlierRows {
   std::vector<reports::QualityCurve> curves;
 };
 
+// a whole cell that is a finite number in [lo, hi]; else throws naming where it is
+double number_in(const std::string& cell, double lo, double hi, const std::string& where) {
+  double v = 0;
+  std::size_t used = 0;
+  try {
+    v = std::stod(cell, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != cell.size() || !std::isfinite(v) || v < lo || v > hi) {
+    char range[64];
+    std::snprintf(range, sizeof range, "[%g, %g]", lo, hi);
+    throw std::runtime_error(where + ": '" + cell + "' is not a number in " + range);
+  }
+  return v;
+}
+
 EarlierRows read_earlier(const std::vector<std::string>& files) {
   EarlierRows e;
   std::vector<std::string> keys;  // run + ',' + label of each curve added
@@ -72,23 +89,8 @@ EarlierRows read_earlier(const std::vector<std::string>& files) {
       if (c.size() != head.size())
         throw std::runtime_error(at + ": " + std::to_string(c.size()) + " cells, the header has " +
                                  std::to_string(head.size()));
-      const auto limit = [](double x) {
-        char buf[32];
-        std::snprintf(buf, sizeof buf, "%g", x);
-        return std::string(buf);
-      };
       const auto number = [&](std::size_t i, double lo, double hi) {
-        double v = 0;
-        std::size_t used = 0;
-        try {
-          v = std::stod(c[i], &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used == 0 || used != c[i].size() || !std::isfinite(v) || v < lo || v > hi)
-          throw std::runtime_error(at + ": column '" + head[i] + "': '" + c[i] + "' is not a number in [" +
-                                   limit(lo) + ", " + limit(hi) + "]");
-        return v;
+        return number_in(c[i], lo, hi, at + ": column '" + head[i] + "'");
       };
       number(2, 1, 1e9);   // k
       number(3, 0, 1e15);  // steps
