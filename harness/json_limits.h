@@ -23,4 +23,16 @@ std::optional<std::string> json_input_error(const std::string& text);
 // at most about max_chars characters of the value, for error messages
 std::string json_excerpt(const nlohmann::json& v, std::size_t max_chars = 80);
 
+// The parse step of every strict loader: json_input_error's checks, then nlohmann's parse.
+// Throws Error("SOURCE: not accepted: ...") or Error("SOURCE: not valid JSON: ...").
+template <class Error>
+nlohmann::json parse_json_checked(const std::string& text, const std::string& source) {
+  if (const auto why = json_input_error(text)) throw Error(source + ": not accepted: " + *why);
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(source + ": not valid JSON: " + e.what());
+  }
+}
+
 }  // namespace gear::harness

@@ -150,13 +150,7 @@ ScalarLimits scalar_limits(Task t) {
 
 Scenario parse_scenario(const std::string& text, const std::string& path) {
   const Reader rd(path);
-  json j;
-  if (const auto deep = json_input_error(text)) throw ScenarioError(path + ": not accepted: " + *deep);
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {
-    throw ScenarioError(path + ": not valid JSON: " + e.what());
-  }
+  json j = parse_json_checked<ScenarioError>(text, path);
   rd.keys(j, "",
           {"name", "task", "episodes", "seed", "command", "train_range", "task_params", "start",
            "physics", "observation_noise"},

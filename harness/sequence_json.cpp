@@ -243,13 +243,7 @@ SequenceStep read_step(const Reader& rd, const json& j, int index) {
 
 Sequence parse_sequence(const std::string& text, const std::string& path) {
   const Reader rd(path);
-  json j;
-  if (const auto deep = json_input_error(text)) throw SequenceError(path + ": not accepted: " + *deep);
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {
-    throw SequenceError(path + ": not valid JSON: " + e.what());
-  }
+  json j = parse_json_checked<SequenceError>(text, path);
   rd.keys(j, "", {"name", "start", "hold_last_s", "steps"},
           {"description", "seed", "preset", "randomize"});
   Sequence seq;

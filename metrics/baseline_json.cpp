@@ -79,14 +79,7 @@ Baseline load_baseline(const std::string& path) {
   if (!in) throw std::runtime_error(path + ": cannot open baseline file");
   std::ostringstream text;
   text << in.rdbuf();
-  if (const auto deep = harness::json_input_error(text.str()))
-    throw std::runtime_error(path + ": not accepted: " + *deep);
-  json j;
-  try {
-    j = json::parse(text.str());
-  } catch (const json::exception& e) {
-    throw std::runtime_error(path + ": not valid JSON: " + e.what());
-  }
+  json j = harness::parse_json_checked<std::runtime_error>(text.str(), path);
   if (!j.is_object()) fail(path, "(top level)", "expected an object");
   only_keys(path, "", j, {"format", "version", "scenarios", "policies", "sha256", "entries", "note"});
   if (need(path, "", j, "format") != "gear-baseline")

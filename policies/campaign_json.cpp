@@ -61,13 +61,7 @@ Campaign load_campaign(const std::string& path) {
   if (!in) throw CampaignError(path + ": cannot open the campaign file");
   std::ostringstream ss;
   ss << in.rdbuf();
-  json j;
-  if (const auto deep = harness::json_input_error(ss.str())) throw CampaignError(path + ": not accepted: " + *deep);
-  try {
-    j = json::parse(ss.str());
-  } catch (const json::exception& e) {
-    throw CampaignError(path + ": not valid JSON: " + e.what());
-  }
+  json j = harness::parse_json_checked<CampaignError>(ss.str(), path);
   if (!j.is_object()) fail(path, "<root>", "must be an object");
   const std::set<std::string> known{"name",  "description", "variants", "seeds",        "recipe",
                                     "suite", "episodes",    "threads",  "policies_dir", "work_dir"};

@@ -265,13 +265,7 @@ const char* schedule_name(LrSchedule s) {
 
 TrainConfig train_config_from_json_text(const std::string& text, const std::string& source,
                                         const std::string& key_prefix) {
-  json j;
-  if (const auto deep = harness::json_input_error(text)) throw TrainConfigError(source + ": not accepted: " + *deep);
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {
-    throw TrainConfigError(source + ": not valid JSON: " + e.what());
-  }
+  json j = harness::parse_json_checked<TrainConfigError>(text, source);
   TrainConfig c;
   Obj root(j, key_prefix, source);
   read(root, c);

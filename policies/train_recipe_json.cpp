@@ -65,13 +65,7 @@ SnapshotSelect select_from_json(const json& j, const std::set<std::string>& stag
 }  // namespace
 
 TrainRecipe train_recipe_from_json_text(const std::string& text, const std::string& source) {
-  json j;
-  if (const auto deep = harness::json_input_error(text)) throw TrainConfigError(source + ": not accepted: " + *deep);
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {
-    throw TrainConfigError(source + ": not valid JSON: " + e.what());
-  }
+  json j = harness::parse_json_checked<TrainConfigError>(text, source);
   TrainRecipe r;
   if (j.is_object() && j.contains("select") && !j.contains("stages"))
     fail(source, "select", "chooses among a staged run's snapshots: give a 'stages' list");

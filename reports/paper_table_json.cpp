@@ -24,14 +24,7 @@ PaperTable load_paper_table(const std::string& path) {
   if (!in) throw std::runtime_error(path + ": cannot open the paper table");
   std::ostringstream text;
   text << in.rdbuf();
-  if (const auto deep = harness::json_input_error(text.str()))
-    throw std::runtime_error(path + ": not accepted: " + *deep);
-  json j;
-  try {
-    j = json::parse(text.str());
-  } catch (const json::exception& e) {
-    throw std::runtime_error(path + ": not valid JSON: " + e.what());
-  }
+  json j = harness::parse_json_checked<std::runtime_error>(text.str(), path);
   auto fail = [&](const std::string& key, const std::string& why) {
     throw std::runtime_error(path + ": " + key + ": " + why);
   };
