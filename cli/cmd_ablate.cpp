@@ -58,7 +58,7 @@ policies::Campaign load_campaign_checked(const std::string& path) {
 // a run folder (published or in work_dir) made with the campaign's recipe file, as it is now
 bool made_with(const fs::path& dir, const std::string& recipe_sha) {
   if (!fs::exists(dir / "config.json")) return false;
-  const json rec = read_json(dir / "config.json");
+  const json rec = read_run_record(dir / "config.json");
   return rec.is_object() && rec.value("config_sha256", std::string()) == recipe_sha;
 }
 
@@ -70,7 +70,7 @@ bool made_with(const fs::path& dir, const std::string& recipe_sha) {
 // moves the record.
 std::string training_mismatch(const policies::Campaign& c, const policies::CampaignRun& r, const fs::path& work) {
   if (!fs::exists(work / "config.json")) return "no run";
-  const json rec = read_json(work / "config.json");
+  const json rec = read_run_record(work / "config.json");
   try {
   if (!rec.contains("stages")) return "a one-stage run";
   policies::TrainRecipe recipe = policies::load_train_recipe(c.recipe);
@@ -106,7 +106,7 @@ bool same_training(const policies::Campaign& c, const policies::CampaignRun& r, 
 }
 
 void adopt_work_run(const policies::Campaign& c, const fs::path& work) {
-  json rec = read_json(work / "config.json");
+  json rec = read_run_record(work / "config.json");
   const policies::TrainRecipe recipe = policies::load_train_recipe(c.recipe);
   // the end is undone first: a crash before the record moves just adopts again
   fs::remove(work / "policy");
@@ -176,7 +176,7 @@ std::string build_difference(const json& start, const json& part) {
 
 std::string training_md(const policies::Campaign& c, const policies::CampaignRun& r, const fs::path& work,
                         const Cost& cost) {
-  const json rec = json::parse(read_text(work / "config.json"));
+  const json rec = read_run_record(work / "config.json");
   std::ostringstream md;
   char buf[256];
   md << "# " << r.variant << " seed " << r.seed << " — how `policy` was made\n\n"

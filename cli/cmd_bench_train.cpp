@@ -77,7 +77,9 @@ void add_bench_train(CLI::App& bench) {
   cmd->add_option("--variant", opts->variant, "variant name (gear variants)")->capture_default_str();
   cmd->add_option("--config", opts->config, "training config or staged recipe JSON")->required();
   cmd->add_option("--stage", opts->stage, "stage of a recipe (default: the first)");
-  cmd->add_option("--seconds", opts->seconds, "timed duration (s), after one warm-up iteration")->capture_default_str();
+  cmd->add_option("--seconds", opts->seconds, "timed duration (s), after one warm-up iteration")
+      ->capture_default_str()
+      ->check(CLI::Range(0.001, 3600.0));
   cmd->add_option("--threads", opts->threads, "worker threads (default: the config's)")->check(CLI::Range(1, 256));
   cmd->callback([opts] { run_bench_train(*opts); });
 }

@@ -24,12 +24,14 @@
 #include "cli/eval_run.h"
 #include "cli/text_file.h"
 #include "comm/comm.h"
+#include "harness/json_limits.h"
 #include "harness/scenario.h"
 #include "harness/sha256.h"
 #include "policies/agent.h"
 #include "policies/train_config.h"
 #include "policies/train_recipe.h"
 #include "policies/trainer.h"
+#include "policies/variants.h"
 #include "reports/results_json.h"
 #include "reports/training_curves.h"
 
@@ -176,7 +178,7 @@ std::unique_ptr<Trainer> start_run(const std::string& variant, const TrainConfig
 // continue the run in dir from its checkpoint; rewrites its log up to the checkpoint
 std::unique_ptr<Trainer> resume_run(const fs::path& dir, long long steps, int threads, std::string& variant) {
   const fs::path config_path = dir / "config.json", ckpt = dir / "checkpoint";
-  json record = read_json(config_path);
+  json record = read_run_record(config_path);
   const std::string saved_variant = record.at("variant").get<std::string>();
   if (!variant.empty() && variant != saved_variant) {
     throw std::runtime_error("--variant " + variant + " differs from the run's " + saved_variant + " (" +
@@ -630,6 +632,99 @@ void start_staged(const TrainArgs& a, policies::TrainRecipe recipe) {
 
 }  // namespace
 
+// ---- reading a run's record (read_run_record) ----
+using JsonIs = bool (json::*)() const noexcept;
+struct RecordKey {
+  const char* key;
+  JsonIs is;
+  const char* expected;
+  bool optional;
+};
+namespace {
+
+void check_keys(const json& obj, const std::string& prefix, const std::vector<RecordKey>& keys,
+                const fs::path& path) {
+  if (!obj.is_object())
+    throw std::runtime_error(path.string() + ": " + (prefix.empty() ? "(top level)" : prefix) + ": expected an object");
+  for (const RecordKey& k : keys) {
+    const std::string where = prefix.empty() ? k.key : prefix + "." + k.key;
+    if (!obj.contains(k.key)) {
+      if (k.optional) continue;
+      throw std::runtime_error(path.string() + ": missing key '" + where + "'");
+    }
+    if (!(obj.at(k.key).*k.is)())
+      throw std::runtime_error(path.string() + ": key '" + where + "' = " + harness::json_excerpt(obj.at(k.key)) +
+                               ": expected " + k.expected);
+  }
+}
+
+void check_variant_name(const json& record, const fs::path& path) {
+  try {
+    policies::variant_spec(record.at("variant").get<std::string>());
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(path.string() + ": key 'variant': " + e.what());
+  }
+}
+
+void check_run_record(const json& r, const fs::path& path) {
+  check_keys(r, "",
+             {{"variant", &json::is_string, "a variant name", false},
+              {"train_config", &json::is_object, "an object (the resolved training config)", false},
+              {"init", &json::is_object, "an object", true},
+              {"config_file", &json::is_string, "a path", true},
+              {"config_sha256", &json::is_string, "a sha256", true},
+              {"git_rev", &json::is_string, "a revision", true},
+              {"snapshots", &json::is_number_integer, "an integer", true},
+              {"snapshot_total_steps", &json::is_number_integer, "an integer", true},
+              {"resumed", &json::is_array, "a list", true}},
+             path);
+  check_variant_name(r, path);
+}
+
+void check_staged_record(const json& r, const fs::path& path) {
+  check_keys(r, "",
+             {{"variant", &json::is_string, "a variant name", false},
+              {"seed", &json::is_number_integer, "an integer", false},
+              {"threads", &json::is_number_integer, "an integer", false},
+              {"total_steps", &json::is_number_integer, "an integer", false},
+              {"config_file", &json::is_string, "a path", false},
+              {"config_sha256", &json::is_string, "a sha256", false},
+              {"git_rev", &json::is_string, "a revision", true},
+              {"build", &json::is_object, "an object", true},
+              {"stages", &json::is_array, "a list of stages", false},
+              {"snapshots", &json::is_number_integer, "an integer", true},
+              {"select", &json::is_object, "an object", true},
+              {"resumed", &json::is_array, "a list", true},
+              {"recipe_changed", &json::is_array, "a list", true}},
+             path);
+  check_variant_name(r, path);
+  const json& stages = r.at("stages");
+  if (stages.empty()) throw std::runtime_error(path.string() + ": key 'stages': expected at least one stage");
+  for (std::size_t i = 0; i < stages.size(); ++i) {
+    const std::string where = "stages[" + std::to_string(i) + "]";
+    check_keys(stages[i], where,
+               {{"name", &json::is_string, "a name", false},
+                {"dir", &json::is_string, "a folder inside the run", false},
+                {"train_config", &json::is_object, "an object (the resolved training config)", false}},
+               path);
+    const fs::path dir(stages[i].at("dir").get<std::string>());
+    if (dir.empty() || dir.is_absolute() || *dir.begin() == "..")
+      throw std::runtime_error(path.string() + ": key '" + where + ".dir' = " + stages[i].at("dir").dump() +
+                               ": expected a folder inside the run");
+  }
+}
+
+}  // namespace
+
+json read_run_record(const fs::path& config_json) {
+  json r = read_json(config_json);
+  if (r.is_object() && r.contains("stages"))
+    check_staged_record(r, config_json);
+  else
+    check_run_record(r, config_json);
+  return r;
+}
+
 // its git_rev is the record's "git_rev" too, kept there for older readers
 json build_record() { return reports::build_json(reports::this_build(git_rev())); }
 
@@ -667,8 +762,12 @@ void run_train(const TrainArgs& a) {
   if (a.resume) {
     const fs::path config_path = out / "config.json";
     if (!fs::exists(config_path)) throw std::runtime_error(config_path.string() + ": no run to resume");
-    json record = read_json(config_path);
+    json record = read_run_record(config_path);
     if (!record.contains("stages")) return run_single(a);
+    // every stage's config before anything is written (run_stages reads them again)
+    for (std::size_t i = 0; i < record["stages"].size(); ++i)
+      policies::train_config_from_json_text(record["stages"][i]["train_config"].dump(), config_path.string(),
+                                            "stages[" + std::to_string(i) + "]");
     if (!a.tasks.empty() || a.seed >= 0 || a.steps > 0 || a.snapshots > 0) {
       throw std::runtime_error("--tasks, --seed, --steps and --snapshots cannot change on --resume of a staged run (" +
                                config_path.string() + " decides)");

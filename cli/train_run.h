@@ -45,6 +45,11 @@ inline std::filesystem::path snapshot_file(const std::filesystem::path& run, int
 // build on the same kind of CPU and the same --threads (docs/training.md)
 nlohmann::json build_record();
 
+// DIR/config.json of a run (one-stage or staged), read and checked: the keys that --resume
+// and gear ablate read must have their types (a missing or mistyped key, an unknown
+// variant, a stage folder outside the run: one error naming the file and the key)
+nlohmann::json read_run_record(const std::filesystem::path& config_json);
+
 // true when DIR holds a finished run (its policy written after the last stage)
 bool train_run_finished(const std::string& dir);
 

@@ -32,4 +32,20 @@ struct Command {
   double scalar = 0.0;
 };
 
+// the values a command scalar may take in a scenario or a training config: hover [0, 0],
+// flip [0.1, 20] rad/s (ω ≤ the rate-command bound), roll [-10, 10] turns, rotate [-10, 10] m/s
+// (|N| and |v| generous)
+struct ScalarLimits {
+  double lo, hi;
+};
+constexpr ScalarLimits scalar_limits(Task t) {
+  switch (t) {
+    case Task::hover: return {0, 0};
+    case Task::flip: return {0.1, 20};
+    case Task::roll: return {-10, 10};
+    case Task::rotate: return {-10, 10};
+  }
+  return {0, 0};
+}
+
 }  // namespace gear::harness

@@ -12,6 +12,8 @@ namespace {
 
 constexpr double kPi = 3.141592653589793;
 
+}  // namespace
+
 Eigen::Vector3d random_unit(Rng& rng) {
   for (;;) {
     Eigen::Vector3d v(rng.normal(), rng.normal(), rng.normal());
@@ -19,8 +21,6 @@ Eigen::Vector3d random_unit(Rng& rng) {
     if (n > 1e-6) return v / n;
   }
 }
-
-}  // namespace
 
 void draw_start(Task task, const StartRanges& r, const TaskParams& tp, double scale,
                 const physics::QuadParams& params, Rng& rng, TaskGeometry& geo,

@@ -30,6 +30,10 @@ struct EpisodeSpec {
   Eigen::Matrix<double, 9, 1> obs_bias = Eigen::Matrix<double, 9, 1>::Zero();
 };
 
+// a direction uniform on the unit sphere (normalised Gaussian draw; the start perturbations
+// of training episodes and of maneuver sequences)
+Eigen::Vector3d random_unit(Rng& rng);
+
 // draws geometry and start state for a task (SPEC §3 default starts): hover from a random
 // offset in a ball around the target with a random yaw to it; rotate on the circle facing
 // the centre; flip and roll at the start point in level hover. The perturbations (tilt,

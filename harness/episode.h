@@ -36,7 +36,8 @@ struct EpisodeResult {
   bool in_distribution = true;  // cmd inside the scenario's training range
   bool success = false;
   ExitStatus exit = ExitStatus::running;
-  double error = 0;            // the task's primary error (harness/task.h names it)
+  double error = 0;            // the task's primary error (harness/task.h names it); after a
+                               // nan exit, that of the last finite state
   double ret = 0;              // undiscounted return
   int steps = 0;
   EpisodeConditions conditions;

@@ -178,7 +178,8 @@ RunResult run_scenario(const Scenario& sc, const Policy& policy, const RunOption
         EpisodeResult& r = res.episodes[episode_of[s]];
         r.exit = out.exit;
         r.success = out.exit == ExitStatus::success;
-        r.error = out.exit == ExitStatus::nan ? 0.0 : cores[s].tracker().error(st);
+        r.error = out.exit == ExitStatus::nan ? cores[s].tracker().last_error()
+                                              : cores[s].tracker().error(st);
         r.ret = cores[s].episode_return();
         r.steps = cores[s].steps();
         if (r.index < opt.record_trajectories)

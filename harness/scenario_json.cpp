@@ -132,20 +132,6 @@ class Reader {
   const std::string& file_;
 };
 
-// allowed command scalars per task (ω ≤ the rate-command bound; |v| and |N| generous)
-struct ScalarLimits {
-  double lo, hi;
-};
-ScalarLimits scalar_limits(Task t) {
-  switch (t) {
-    case Task::hover: return {0, 0};
-    case Task::flip: return {0.1, 20};
-    case Task::roll: return {-10, 10};
-    case Task::rotate: return {-10, 10};
-  }
-  return {0, 0};
-}
-
 }  // namespace
 
 Scenario parse_scenario(const std::string& text, const std::string& path) {

@@ -21,14 +21,6 @@ namespace {
 
 constexpr double kPi = 3.141592653589793;
 
-Eigen::Vector3d random_unit(Rng& rng) {
-  for (;;) {
-    Eigen::Vector3d v(rng.normal(), rng.normal(), rng.normal());
-    const double n = v.norm();
-    if (n > 1e-6) return v / n;
-  }
-}
-
 // heading of the body x axis; while the nose points straight up or down (mid-loop) the
 // thrust axis, reversed, points along the heading instead
 double heading(const physics::QuadState& s) {

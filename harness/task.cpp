@@ -104,6 +104,7 @@ void TaskTracker::begin(const Command& cmd, const TaskGeometry& geometry,
   roll_ = roll_wrapped_;
   sum_radius_err_ = sum_speed_err_ = sum_rate_err_ = 0;
   loop_steps_ = 0;
+  last_p_w_ = s.p_w;
 }
 
 bool TaskTracker::looping() const {
@@ -112,6 +113,7 @@ bool TaskTracker::looping() const {
 
 void TaskTracker::update(const physics::QuadState& s) {
   ++steps_;
+  last_p_w_ = s.p_w;
   const bool was_looping = looping();  // this step was flown under the loop reference
   const Eigen::Matrix3d R = s.R_wb();
   // unwrap the in-plane angles: one policy step turns far less than π (|ω| ≤ 60 rad/s)
@@ -282,6 +284,12 @@ double TaskTracker::error(const physics::QuadState& s) const {
     case Task::rotate: return mean_speed_error_m_s();
   }
   return 0;
+}
+
+double TaskTracker::last_error() const {
+  physics::QuadState last;  // error() reads the position only; the rest are running sums
+  last.p_w = last_p_w_;
+  return error(last);
 }
 
 ExitStatus TaskTracker::exit_status(ExitStatus physics_status,

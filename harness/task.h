@@ -127,6 +127,10 @@ class TaskTracker {
   bool success(const physics::QuadState& s) const;
   // primary error at the end of an episode in state s
   double error(const physics::QuadState& s) const;
+  // primary error at the last state the tracker saw (the one of begin() before any
+  // update()): what an episode that ended in a non-finite state reports, since that
+  // state has no error of its own
+  double last_error() const;
   // exit status of an episode that ended in state s: a physics status (crash_low, nan,
   // spin_out) passes through; a horizon end gives success or timeout
   ExitStatus exit_status(ExitStatus physics_status, const physics::QuadState& s) const;
@@ -162,6 +166,7 @@ class TaskTracker {
   double roll_ = 0, roll_wrapped_ = 0;
   double sum_radius_err_ = 0, sum_speed_err_ = 0, sum_rate_err_ = 0;
   int loop_steps_ = 0;  // flip: steps taken under the loop reference
+  Eigen::Vector3d last_p_w_ = Eigen::Vector3d::Zero();  // position of the last state seen
 };
 
 }  // namespace gear::harness

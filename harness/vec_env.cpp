@@ -197,7 +197,7 @@ void VecEnv::step(const Eigen::Ref<const Eigen::MatrixXf>& actions) {
       FinishedEpisode& f = m.finished_slot[i];
       f.task = m.tasks[i];
       f.cmd_scalar = core.spec().cmd.scalar;
-      f.error = out.exit == ExitStatus::nan ? 0.0 : core.tracker().error(s);
+      f.error = out.exit == ExitStatus::nan ? core.tracker().last_error() : core.tracker().error(s);
       f.ret = core.episode_return();
       f.steps = core.steps();
       f.success = out.exit == ExitStatus::success;

@@ -259,7 +259,6 @@ std::unique_ptr<Agent> load_agent(const std::string& path) {
     if (step < 0) fail(path, "field 'adam.step' is " + std::to_string(step) + ", expected >= 0");
     a->adam().set_steps(step);
     const auto load_norm = [&](const char* key, Normalizer& norm) {
-      
       const auto mean = typed<std::vector<double>>(path, h, std::string("normalizer.") + key + ".mean");
       const auto var = typed<std::vector<double>>(path, h, std::string("normalizer.") + key + ".var");
       try {

@@ -2,6 +2,7 @@
 #include "policies/normalizer.h"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -74,6 +75,10 @@ void Normalizer::set_state(double count, const Eigen::VectorXd& mean, const Eige
                                 std::to_string(dim()));
   if (!(count >= 0) || !mean.allFinite() || !var.allFinite() || (var.array() < 0).any())
     throw std::invalid_argument("normaliser: negative or non-finite statistics");
+  // the statistics are applied in float: a mean beyond float's range would become ±inf
+  constexpr double kFloatMax = std::numeric_limits<float>::max();
+  if ((mean.array().abs() > kFloatMax).any() || (var.array() > kFloatMax).any())
+    throw std::invalid_argument("normaliser: statistics beyond float's range (|x| > 3.4e38)");
   count_ = count;
   mean_ = mean;
   var_ = var;

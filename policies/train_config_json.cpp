@@ -130,8 +130,9 @@ void read_commands(Obj& o, std::array<harness::CommandRange, harness::kTaskCount
     if (!v) continue;
     const std::string where = o.key_path(name);
     if (!v->is_array() || v->size() != 2) o.fail(where, "must be [lo, hi], got " + harness::json_excerpt(*v));
-    const double lo = o.as_number((*v)[0], where + "[0]", -100, 100);
-    const double hi = o.as_number((*v)[1], where + "[1]", -100, 100);
+    const harness::ScalarLimits lim = harness::scalar_limits(t);  // those of scenarios
+    const double lo = o.as_number((*v)[0], where + "[0]", lim.lo, lim.hi);
+    const double hi = o.as_number((*v)[1], where + "[1]", lim.lo, lim.hi);
     if (lo > hi) o.fail(where, "lo " + (*v)[0].dump() + " > hi " + (*v)[1].dump());
     cmd[static_cast<int>(t)] = {lo, hi};
   }

@@ -172,6 +172,25 @@ TEST_F(Ablate, RefusesABadCampaignOrOutWritingNothing) {
   EXPECT_EQ(out.rc, 1);
   EXPECT_NE(out.err.find((tmp / "notreport").string()), std::string::npos) << out.err;
   EXPECT_EQ(slurp(tmp / "notreport/keep.txt"), "mine");
+
+  // a published run whose config.json has a key of another type: one error naming the
+  // file and the key (not the JSON library's message), for train and eval alike
+  fs::path published;
+  for (const auto& v : fs::directory_iterator(tmp / "policies"))
+    for (const auto& s : fs::directory_iterator(v.path())) published = s.path() / "config.json";
+  ASSERT_FALSE(published.empty());
+  json rec = json::parse(slurp(published));
+  rec["config_sha256"] = 5;
+  std::ofstream(published) << rec.dump(2);
+  for (const std::string& cmd : {"ablate train --dry-run --campaign '" + c.string() + "'",
+                                 "ablate eval --campaign '" + c.string() + "' --out '" + (tmp / "r2").string() + "'"}) {
+    const GearRun r = gear(cmd);
+    EXPECT_EQ(r.rc, 1) << cmd;
+    EXPECT_NE(r.err.find("gear: error: " + published.string() + ": key 'config_sha256' = 5: expected a sha256"),
+              std::string::npos)
+        << r.err;
+  }
+  EXPECT_FALSE(fs::exists(tmp / "r2"));
 }
 
 }  // namespace

@@ -45,6 +45,8 @@ TEST_F(Main, OutOfRangeValuesNameTheFlagAndTheRange) {
        {std::string("bench nn --variant mlp-film --hidden 100000000 --seconds 0.05"),
         std::string("bench nn --variant mlp-film --batch 0"), std::string("bench nn --variant mlp-film --seconds inf"),
         std::string("bench physics --envs 2000000000 --seconds 0.2"),
+        std::string("bench physics --seconds inf"),  // would never end
+        std::string("bench train --variant mlp-film --seconds 1e999"),
         std::string("quality --run x --scenario scenarios/smoke/hover.json --episodes 0 --out y"),
         std::string("fly --policy geometric --sequence scenarios/sequences/combo.json --record -2 --out x")}) {
     const GearRun r = gear(args);

@@ -270,6 +270,47 @@ TEST_F(TrainStages, ResumeWithFewerStepsIsRefusedAndKeepsThePolicy) {
   EXPECT_EQ(json::parse(slurp(a / "config.json"))["train_config"]["total_steps"], 8192);
 }
 
+// a damaged config.json (a key missing or of another type, an unknown variant, a stage
+// folder outside the run) is refused on --resume naming the file and the key, and the run
+// folder is left as it was
+TEST_F(TrainStages, ResumeRefusesADamagedRecordNamingTheKeyAndWritingNothing) {
+  const fs::path plain = tmp / "plain", staged = tmp / "staged";
+  ASSERT_EQ(gear("train --variant mlp-multihead-film --config '" + kSrc +
+                 "/policies/configs/hover_smoke.json' --steps 4096 --threads 1 --out '" + plain.string() + "'")
+                .rc,
+            0);
+  ASSERT_EQ(train(recipe(), staged).rc, 0);
+  const auto refused = [&](const fs::path& run, const json& patch, const std::string& key) {
+    const fs::path rec = run / "config.json";
+    const std::string good = slurp(rec);
+    json bad = json::parse(good);
+    bad.merge_patch(patch);
+    std::ofstream(rec) << bad.dump(2);
+    const std::string before = slurp(rec), log = slurp(run / "train_log.csv");
+    const GearRun r = gear("train --resume --out '" + run.string() + "'");
+    EXPECT_EQ(r.rc, 1) << patch.dump();
+    EXPECT_NE(r.err.find("gear: error: " + rec.string() + ": "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(key), std::string::npos) << key << "\n" << r.err;
+    EXPECT_EQ(r.err.find("json.exception"), std::string::npos) << r.err;
+    EXPECT_EQ(slurp(rec), before) << patch.dump();
+    EXPECT_EQ(slurp(run / "train_log.csv"), log);
+    std::ofstream(rec) << good;
+  };
+  refused(plain, {{"variant", 5}}, "key 'variant' = 5: expected a variant name");
+  refused(plain, {{"variant", "zz"}}, "key 'variant': unknown variant 'zz'");
+  refused(plain, {{"train_config", nullptr}}, "missing key 'train_config'");
+  refused(plain, {{"resumed", "x"}}, "key 'resumed' = \"x\": expected a list");
+  refused(staged, {{"stages", "garbage"}}, "key 'stages' = \"garbage\": expected a list of stages");
+  refused(staged, {{"resumed", "x"}}, "key 'resumed'");
+  refused(staged, {{"threads", "2"}}, "key 'threads' = \"2\": expected an integer");
+  json outside = json::parse(slurp(staged / "config.json"))["stages"];
+  outside[0]["dir"] = "../elsewhere";
+  refused(staged, {{"stages", outside}}, "key 'stages[0].dir' = \"../elsewhere\": expected a folder inside the run");
+  json bad_config = json::parse(slurp(staged / "config.json"))["stages"];
+  bad_config[1]["train_config"]["ppo"]["epochs"] = 0;
+  refused(staged, {{"stages", bad_config}}, "stages[1].ppo.epochs");
+}
+
 TEST_F(TrainStages, InterruptedRunsResume) {
   json c = json::parse(slurp(kSrc + "/policies/configs/hover_smoke.json"));
   c["checkpoint_every"] = 2;

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 #include "harness/geometric_controller.h"
@@ -72,6 +73,57 @@ TEST(Runner, RecordsTrajectoriesOfTheFirstEpisodes) {
     EXPECT_EQ(e.steps, 500);  // hover horizon 5 s
   }
   EXPECT_GT(r.wall_s, 0);
+}
+
+// flies the geometric controller for `finite_steps` steps of each episode, then outputs NaN
+// (memory row 0 counts the steps; the rest is the controller's own memory)
+class DivergingPolicy : public Policy {
+ public:
+  DivergingPolicy(const GeometricController& geo, int finite_steps)
+      : geo_(geo), finite_steps_(finite_steps) {}
+  std::string name() const override { return "diverging"; }
+  void act(const Eigen::Ref<const Eigen::MatrixXf>&, Eigen::Ref<Eigen::MatrixXf>) const override {}
+  int memory_dim() const override { return 1 + geo_.memory_dim(); }
+  void act_with_memory(const Eigen::Ref<const Eigen::MatrixXf>& obs,
+                       Eigen::Ref<Eigen::MatrixXf> memory,
+                       Eigen::Ref<Eigen::MatrixXf> action) const override {
+    geo_.act_with_memory(obs, memory.bottomRows(geo_.memory_dim()), action);
+    for (Eigen::Index j = 0; j < obs.cols(); ++j)
+      if (memory(0, j)++ >= finite_steps_) action.col(j).setConstant(std::nanf(""));
+  }
+
+ private:
+  const GeometricController& geo_;
+  int finite_steps_;
+};
+
+// an episode that ends in a non-finite state reports the error of its last finite state,
+// not 0 (which would be the best error there is and lower SCD and the mean error)
+TEST(Runner, NanExitReportsTheErrorOfTheLastFiniteState) {
+  const Scenario sc = smoke("hover");
+  const GeometricController geo(physics::preset(sc.preset), sc.task_params);
+  RunOptions opt;
+  opt.threads = 1;
+  opt.episodes = 4;
+  opt.record_trajectories = 4;
+  for (int finite_steps : {0, 30}) {
+    const DivergingPolicy policy(geo, finite_steps);
+    const RunResult r = run_scenario(sc, policy, opt);
+    for (const EpisodeResult& e : r.episodes) {
+      ASSERT_EQ(e.exit, ExitStatus::nan) << finite_steps;
+      EXPECT_FALSE(e.success);
+      const TrajectorySample* last = nullptr;
+      for (const TrajectorySample& t : e.trajectory)
+        if (t.p_w.allFinite()) last = &t;
+      ASSERT_NE(last, nullptr);
+      EXPECT_TRUE(std::isfinite(e.error));
+      EXPECT_GT(e.error, 0.01);  // smoke hover starts away from the target
+      // before the first step the tracker holds the drawn start, the trajectory Bullet's
+      // single-precision copy of it
+      const double tol = finite_steps == 0 ? 1e-6 : 1e-12;
+      EXPECT_NEAR(e.error, (last->p_w - last->p_des_w).norm(), tol) << finite_steps;
+    }
+  }
 }
 
 TEST(Runner, EpisodeCountOverrideAndBadBatch) {

@@ -71,6 +71,12 @@ TEST(Normalizer, IdentityBeforeUpdatesAndRefusesBadInput) {
   EXPECT_THROW(Normalizer(3, {{0, 1}, {1, 2}}), std::invalid_argument);
   EXPECT_THROW(n.set_state(1, Eigen::VectorXd::Zero(2), Eigen::VectorXd::Ones(2)), std::invalid_argument);
   EXPECT_THROW(n.set_state(1, Eigen::VectorXd::Zero(3), -Eigen::VectorXd::Ones(3)), std::invalid_argument);
+  // finite as doubles but ±inf once applied in float
+  EXPECT_THROW(n.set_state(1, Eigen::VectorXd::Constant(3, 1e300), Eigen::VectorXd::Ones(3)),
+               std::invalid_argument);
+  EXPECT_THROW(n.set_state(1, Eigen::VectorXd::Zero(3), Eigen::VectorXd::Constant(3, 1e39)),
+               std::invalid_argument);
+  n.set_state(1, Eigen::VectorXd::Constant(3, 3e38), Eigen::VectorXd::Ones(3));  // float's range
 }
 
 TEST(Normalizer, ConstantRowStaysBounded) {

@@ -107,6 +107,17 @@ TEST(TrainConfig, StrictLoaderNamesFileAndKey) {
             std::string::npos);
   EXPECT_NE(error_of(R"({"tasks": {"commands": {"flip": [6, 4]}}})").find("tasks.commands.flip: lo 6 > hi 4"),
             std::string::npos);
+  // the scalar limits of scenarios (harness::scalar_limits): no flip rate <= 0, no hover command
+  EXPECT_NE(error_of(R"({"tasks": {"commands": {"flip": [-100, -50]}}})")
+                .find("tasks.commands.flip[0]: value -100 outside [0.1, 20]"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"tasks": {"commands": {"flip": [0, 6]}}})").find("tasks.commands.flip[0]"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"tasks": {"commands": {"hover": [0, 2.5]}}})")
+                .find("tasks.commands.hover[1]: value 2.5 outside [0, 0]"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"tasks": {"commands": {"rotate": [-4, 40]}}})").find("tasks.commands.rotate[1]"),
+            std::string::npos);
   EXPECT_NE(error_of(R"({"tasks": {"preset": "jumbo"}})").find("tasks.preset"), std::string::npos);
   EXPECT_NE(error_of(R"({"ppo": {"n_envs": 10, "rollout_steps": 3, "minibatches": 4}})")
                 .find("ppo.minibatches: 4 does not divide"),
