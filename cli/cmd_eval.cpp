@@ -337,6 +337,14 @@ void run_check(EvalArgs a, const CheckArgs& c) {
   for (const auto& p : shipped_policies()) add(p);
   a.policies = specs;
   a.scenarios = base.scenarios;
+  // the baseline names its scenarios: a bad one is the baseline's fault, said so
+  for (std::size_t i = 0; i < base.scenarios.size(); ++i) {
+    try {
+      load_scenario_checked(base.scenarios[i]);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(c.baseline + ": scenarios[" + std::to_string(i) + "]: " + e.what());
+    }
+  }
 
   const reports::EvalReport report = evaluate(a, "check");
   std::vector<metrics::PolicyMetrics> current;

@@ -234,8 +234,15 @@ std::vector<std::string> write_training_curves(const std::vector<std::string>& l
   for (const auto& p : logs) {
     parsed.push_back(read_training_log(p));
     if (parsed.back().rows.empty()) throw std::runtime_error(p + ": no rows");
-    parsed.back().values("steps");  // required columns, checked before any file is written
-    parsed.back().values("wall_s");
+    // the x axes, checked before any file is written: there, finite, >= 0, never decreasing
+    for (const char* x : {"steps", "wall_s"}) {
+      const std::vector<double> v = parsed.back().values(x);
+      for (std::size_t i = 0; i < v.size(); ++i)
+        if (!std::isfinite(v[i]) || v[i] < 0 || (i > 0 && v[i] < v[i - 1]))
+          throw std::runtime_error(p + ": data row " + std::to_string(i + 1) + ": " + x + " = " + std::to_string(v[i]) +
+                                   (std::isfinite(v[i]) && v[i] >= 0 ? " is below the row before"
+                                                                     : ", expected a finite number >= 0"));
+    }
   }
   fs::create_directories(out_dir);
   std::vector<std::string> out;

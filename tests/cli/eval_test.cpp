@@ -408,6 +408,18 @@ TEST_F(Eval, CheckPassesOnTheCommittedBaselineAndFailsBelowIt) {
   EXPECT_NE(r.out.find(gone + ": policy file missing"), std::string::npos) << r.out;
   EXPECT_NE(r.err.find("1 entries of 1 missing policy file(s): " + gone), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("Wilson floor"), std::string::npos) << r.err;  // geometric passes
+
+  // a scenario the baseline names that does not load: the baseline file and key are named
+  json z = m;
+  z["scenarios"] = {(tmp / "zzz.json").string()};
+  const fs::path bad_scenario = tmp / "bad_scenario_baseline.json";
+  std::ofstream(bad_scenario) << z.dump(2);
+  r = gear("check --baseline '" + bad_scenario.string() + "' --no-plots --out '" + (tmp / "z_out").string() + "'");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("gear: error: " + bad_scenario.string() + ": scenarios[0]: " + (tmp / "zzz.json").string()),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(tmp / "z_out"));
 }
 
 }  // namespace

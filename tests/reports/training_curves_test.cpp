@@ -7,6 +7,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
 #include <opencv2/imgcodecs.hpp>
 
 #include "reports/plot.h"
@@ -108,6 +111,27 @@ TEST(TrainingCurves, TwoLogsDrawABand) {
     return n;
   };
   EXPECT_GT(inked(pair), inked(single) + 5000);
+}
+
+// steps and wall_s are the x axes: a nan, a negative value or a step back is refused,
+// naming the file, the row and the column, before anything is written
+TEST(TrainingCurves, BadAxisValuesAreRefusedWritingNothing) {
+  const std::string dir = tmp_dir("axis");
+  for (const auto& [rows, says] : std::vector<std::pair<std::string, std::string>>{
+           {"1,100,1.0\n2,nan,2.0\n", "data row 2: steps = nan, expected a finite number >= 0"},
+           {"1,100,1.0\n2,-5,2.0\n", "data row 2: steps = -5.000000, expected"},
+           {"1,100,1.0\n2,50,2.0\n", "data row 2: steps = 50.000000 is below the row before"},
+           {"1,100,3.0\n2,200,2.0\n", "data row 2: wall_s = 2.000000 is below the row before"}}) {
+    const std::string path = dir + "/a.csv";
+    std::ofstream(path) << "iteration,steps,wall_s\n" << rows;
+    try {
+      write_training_curves({path}, dir + "/curves", "");
+      ADD_FAILURE() << rows;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(path + ": " + says), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(dir + "/curves"));
+  }
 }
 
 TEST(TrainingCurves, MissingColumnWritesNothing) {
