@@ -633,6 +633,9 @@ void start_staged(const TrainArgs& a, policies::TrainRecipe recipe) {
 }  // namespace
 
 // ---- reading a run's record (read_run_record) ----
+namespace {
+
+// a key of a record: its name, the json type test it must pass, what to say if not
 using JsonIs = bool (json::*)() const noexcept;
 struct RecordKey {
   const char* key;
@@ -640,7 +643,6 @@ struct RecordKey {
   const char* expected;
   bool optional;
 };
-namespace {
 
 void check_keys(const json& obj, const std::string& prefix, const std::vector<RecordKey>& keys,
                 const fs::path& path) {
