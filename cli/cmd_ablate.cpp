@@ -511,7 +511,7 @@ void add_ablate(CLI::App& app) {
   eval->add_option("--campaign", e->campaign, "campaign JSON (e.g. campaigns/table1.json)")->required();
   eval->add_option("--out", e->out, "report directory (replaced as a whole on success)")->required();
   eval->add_option("--episodes", e->episodes, "episodes per scenario (default: the campaign's)")
-      ->check(CLI::Range(1, 100000000));
+      ->check(CLI::Range(1, 10000000));
   eval->add_option("--threads", e->threads, "worker threads (default 0 = all cores)")->check(CLI::Range(0, 256));
   eval->add_option("--paper-table", e->paper_table, "the paper's Table I JSON (default: searched)");
   eval->add_flag_callback("--no-plots", [e] { e->plots = false; }, "skip the PNG figures");

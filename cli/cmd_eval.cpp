@@ -223,7 +223,7 @@ reports::EvalReport evaluate(const EvalArgs& a, const std::string& sub) {
   harness::RunOptions opt;
   opt.episodes = a.episodes;
   opt.threads = report.threads;
-  opt.record_trajectories = a.record;
+  opt.record_trajectories = a.plots ? a.record : 0;  // trajectories feed the plots only
 
   std::printf("gear %s: %zu policies x %zu scenarios, %d threads", sub.c_str(), loaded.size(),
               scenarios.size(), report.threads);
@@ -281,7 +281,7 @@ namespace {
 
 void add_common(CLI::App* cmd, EvalArgs& a) {
   cmd->add_option("--episodes", a.episodes, "episodes per scenario (default: the scenario's)")
-      ->check(CLI::Range(1, 100000000));
+      ->check(CLI::Range(1, 10000000));
   // as a double the check also catches values past 2^63 that would wrap
   cmd->add_option("--seed", a.seed, "seed for every scenario in [0, 2^63) (default: each scenario's)")
       ->check(CLI::Range(0.0, 9.2e18));
@@ -290,7 +290,9 @@ void add_common(CLI::App* cmd, EvalArgs& a) {
   cmd->add_option("--paper-table", a.paper_table,
                   "the paper's Table I JSON (default: ../shared/paper/table1.json, else "
                   "reports/paper_table1.json)");
-  cmd->add_option("--record", a.record, "episodes per scenario that keep a trajectory (plots)");
+  // the plots draw at most 5 trajectories; each costs ~130 KB per 5 s episode
+  cmd->add_option("--record", a.record, "episodes per scenario that keep a trajectory (plots)")
+      ->check(CLI::Range(0, 100));
   cmd->add_flag_callback("--no-plots", [&a] { a.plots = false; }, "skip the PNG figures");
 }
 

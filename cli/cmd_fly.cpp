@@ -121,7 +121,7 @@ void run_fly(const FlyArgs& a) {
     variant = agent->variant();
     policy = agent->as_policy();
   }
-  reports::check_replaceable(a.out, "outcome.json", "an earlier gear fly output");
+  reports::check_replaceable(a.out, "outcome.json", reports::kFlyFormat, "an earlier gear fly output");
 
   if (opt.manual_stdin)
     std::fprintf(stderr, "gear fly: flying %s in real time; press Enter for each manual step\n",
@@ -190,7 +190,8 @@ void run_fly(const FlyArgs& a) {
                         {"reason", e.reason},
                         {"steps", es}});
   }
-  const json out = {{"sequence", {{"path", seq.path}, {"sha256", seq.sha256}, {"name", seq.name}}},
+  const json out = {{"format", reports::kFlyFormat},
+                    {"sequence", {{"path", seq.path}, {"sha256", seq.sha256}, {"name", seq.name}}},
                     {"policy", a.policy},
                     {"policy_sha256", policy_sha},
                     {"variant", variant},
@@ -273,7 +274,7 @@ void add_fly(CLI::App& app) {
   cmd->add_option("--threads", args->threads, "worker threads (0: all cores)")->check(CLI::Range(0, 256));
   cmd->add_option("--record", args->record, "repetitions whose flight log is kept for the plots")
       ->capture_default_str()
-      ->check(CLI::Range(0, 1000000));
+      ->check(CLI::Range(0, 1000));
   cmd->add_option("--manual-times", args->manual_times,
                   "manual trigger timestamps (s since start, one per line)");
   cmd->add_flag("--manual-stdin", args->manual_stdin,

@@ -253,7 +253,7 @@ void add_quality(CLI::App& app) {
   cmd->add_option("--scenario", a->scenarios, "scenario files (e.g. scenarios/validation/*.json), with --run");
   cmd->add_option("--from-csv", a->from_csv,
                   "rows of an earlier time_to_quality.csv to plot beside the runs, not evaluated again (repeat)");
-  cmd->add_option("--episodes", a->episodes, "episodes per scenario and snapshot")->check(CLI::Range(1, 100000000))
+  cmd->add_option("--episodes", a->episodes, "episodes per scenario and snapshot")->check(CLI::Range(1, 10000000))
       ->capture_default_str();
   cmd->add_option("--threads", a->threads, "worker threads (default 0 = all cores)")->check(CLI::Range(0, 256));
   cmd->add_option("--out", a->out, "output directory (replaced as a whole on success)")->required();

@@ -53,7 +53,7 @@ void run_render(const RenderArgs& a) {
   if (!o.write_frames && !o.write_video && o.strip_frames == 0)
     throw std::invalid_argument("--no-video with --strip 0 and without --frames writes nothing");
 
-  reports::check_replaceable(a.out, "render.json", "an earlier gear render output");
+  reports::check_replaceable(a.out, "render.json", reports::kRenderFormat, "an earlier gear render output");
   const auto samples = harness::read_flight_csv(a.trajectory, a.repetition);
   // rendered into a stage, which then replaces --out (reports/staged_dir.h); the summary's
   // paths are made to name the final directory
@@ -64,7 +64,8 @@ void run_render(const RenderArgs& a) {
     s = reports::render_flight(samples, o, stage.string());
     for (std::string* p : {&s.video_path, &s.frames_dir, &s.strip_path})
       if (!p->empty()) *p = (final_dir / fs::path(*p).lexically_relative(stage)).string();
-    j = {{"trajectory", a.trajectory},
+    j = {{"format", reports::kRenderFormat},
+         {"trajectory", a.trajectory},
          {"repetition", a.repetition},
          {"frames", s.frames},
          {"flight_s", s.flight_s},

@@ -215,7 +215,9 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
              "flip_radius_m", "flip_angle_rad", "flip_loops", "roll_rate_rad_s",
              "roll_brake_1_s", "roll_tol_rad"});
     TaskParams& p = sc.task_params;
-    p.horizon_s = rd.number(t, w, "horizon_s", 0, 60, true);
+    // at least ten policy steps: a horizon under one step ran as one step, and a rotate
+    // "circle" of 10 ms succeeded
+    p.horizon_s = rd.number(t, w, "horizon_s", 0.1, 60);
     p.hover_pos_tol_m = rd.number(t, w, "hover_pos_tol_m", 0, 10, true);
     p.hover_att_tol_rad = rd.number(t, w, "hover_att_tol_rad", 0, kPi, true);
     p.hover_settle_speed_m_s = rd.number(t, w, "hover_settle_speed_m_s", 0, 10, true);
@@ -281,12 +283,13 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
       const std::string ws = "physics.scale";
       rd.keys(f, ws, {}, {"mass", "inertia", "motor_f_max", "motor_tau", "drag"});
       auto factor = [&](const char* key, double lo, double hi) {
-        return f.contains(key) ? rd.number(f, ws, key, lo, hi, true) : 1.0;
+        return f.contains(key) ? rd.number(f, ws, key, lo, hi, lo == 0) : 1.0;
       };
-      sc.scale.mass = factor("mass", 0, 5);
-      sc.scale.inertia = factor("inertia", 0, 5);
-      sc.scale.motor_f_max = factor("motor_f_max", 0, 5);
-      sc.scale.motor_tau = factor("motor_tau", 0, 10);
+      // floors at a tenth: an inertia of 1e-100 is accepted by (0, 5] and gives NaN states
+      sc.scale.mass = factor("mass", 0.1, 5);
+      sc.scale.inertia = factor("inertia", 0.1, 5);
+      sc.scale.motor_f_max = factor("motor_f_max", 0.1, 5);
+      sc.scale.motor_tau = factor("motor_tau", 0.1, 10);
       sc.scale.drag = factor("drag", 0, 10);
     }
     // the shifted drone, and the weakest one randomisation can draw, must still fly

@@ -313,6 +313,15 @@ Sequence parse_sequence(const std::string& text, const std::string& path) {
                           std::to_string(i - 1) + "] times out after " + fmt(timeout) +
                           " s; raise its timeout_s");
   }
+  // a flight log is kept in memory (~20 KB per second of flight): the longest the sequence
+  // can fly, every step to its timeout and the hold, is bounded
+  double longest = seq.hold_last_s;
+  for (const SequenceStep& st : seq.steps) longest += step_timeout_s(st, seq.task_params);
+  constexpr double kMaxFlightS = 3600;
+  if (longest > kMaxFlightS)
+    rd.fail("steps", nullptr,
+            "the sequence can fly for " + fmt(longest) + " s (every step to its timeout_s, then hold_last_s), above " +
+                fmt(kMaxFlightS) + " s");
   return seq;
 }
 

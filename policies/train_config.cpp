@@ -28,6 +28,13 @@ void validate(const TrainConfig& c) {
   if (p.rollout_steps < 1) bad("ppo.rollout_steps", "must be >= 1");
   if (p.epochs < 1) bad("ppo.epochs", "must be >= 1");
   const std::int64_t batch = c.steps_per_iteration();
+  // the rollout buffers hold every sample of an iteration (~1 KB each with the critic's
+  // inputs and the guidance): 4M samples are ~4 GB, 64 times the shipped 65,536
+  constexpr std::int64_t kMaxBatch = std::int64_t{1} << 22;
+  if (batch > kMaxBatch) {
+    bad("ppo.n_envs", "n_envs × rollout_steps = " + std::to_string(batch) + " samples per iteration, above " +
+                          std::to_string(kMaxBatch));
+  }
   if (p.minibatches < 1 || batch % p.minibatches != 0) {
     bad("ppo.minibatches", std::to_string(p.minibatches) + " does not divide n_envs × rollout_steps = " +
                                std::to_string(batch));

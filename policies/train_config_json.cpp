@@ -7,6 +7,8 @@
 
 #include "harness/json_limits.h"
 #include "physics/quad_params.h"
+#include "physics/randomization.h"
+#include "policies/agent.h"
 #include "policies/train_config.h"
 
 namespace gear::policies {
@@ -239,9 +241,11 @@ void read(Obj& root, TrainConfig& c) {
     });
   });
   root.object("agent", [&](Obj& o) {
-    o.integer("hidden", c.agent.hidden, 1, 65536);
-    o.integer("layers", c.agent.layers, 1, 64);
-    o.integer("film_hidden", c.agent.film_hidden, 1, 65536);
+    // what an agent file may hold (policies/agent.h): a larger net would train and then
+    // not load back
+    o.integer("hidden", c.agent.hidden, 1, kMaxAgentWidth);
+    o.integer("layers", c.agent.layers, 1, kMaxAgentLayers);
+    o.integer("film_hidden", c.agent.film_hidden, 1, kMaxAgentWidth);
     o.number("init_log_std", c.agent.init_log_std, -20.0, 5.0);
     o.boolean("mirror", c.agent.mirror);
   });
@@ -271,10 +275,23 @@ TrainConfig train_config_from_json_text(const std::string& text, const std::stri
   Obj root(j, key_prefix, source);
   read(root, c);
   root.finish();
+  const std::string prefix = key_prefix.empty() ? "" : key_prefix + ".";
   try {
     c.tasks.nominal = physics::preset(c.preset);
   } catch (const std::exception& e) {
-    throw TrainConfigError(source + ": " + (key_prefix.empty() ? "" : key_prefix + ".") + "tasks.preset: " + e.what());
+    throw TrainConfigError(source + ": " + prefix + "tasks.preset: " + e.what());
+  }
+  // the weakest drone randomisation can draw (curriculum level 1) must still fly, as in a
+  // scenario (harness/scenario_json.cpp): else a long run dies at a random episode
+  const double twr = physics::thrust_to_weight(c.tasks.nominal);
+  const double worst = twr * (1 - c.tasks.dr.motor_f_max) / (1 + c.tasks.dr.mass);
+  constexpr double kMinTwr = 1.2;
+  if (worst < kMinTwr) {
+    std::ostringstream os;
+    os << source << ": " << prefix << "tasks.randomization: the weakest drone drawn (mass +" << 100 * c.tasks.dr.mass
+       << " %, motor_f_max -" << 100 * c.tasks.dr.motor_f_max << " %) has thrust-to-weight " << worst << ", below "
+       << kMinTwr;
+    throw TrainConfigError(os.str());
   }
   try {
     validate(c);

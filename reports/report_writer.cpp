@@ -33,7 +33,9 @@ void write_text(const fs::path& path, const std::string& text) {
 
 }  // namespace
 
-void check_out_dir(const std::string& dir) { check_replaceable(dir, "results.json", "an earlier evaluation"); }
+void check_out_dir(const std::string& dir) {
+  check_replaceable(dir, "results.json", kResultsFormat, "an earlier evaluation");
+}
 
 std::vector<std::string> write_eval_report(const EvalReport& report, const std::string& dir,
                                            const WriteOptions& options) {

@@ -3,6 +3,8 @@
 
 #include <string>
 
+#include "reports/staged_dir.h"
+
 namespace gear::reports {
 
 using nlohmann::json;
@@ -28,7 +30,7 @@ nlohmann::json split_metrics_json(const metrics::SplitMetrics& m) {
 
 nlohmann::json results_json(const EvalReport& r) {
   json j;
-  j["format"] = "gear-results";
+  j["format"] = kResultsFormat;
   j["version"] = 1;
   if (r.policies.size() == 1) {
     const PolicyRecord& p = r.policies[0];

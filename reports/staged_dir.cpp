@@ -5,6 +5,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <stdexcept>
 #include <system_error>
 
@@ -40,7 +43,8 @@ fs::path normalised_dir(const std::string& dir) {
   return p;
 }
 
-void check_replaceable(const std::string& dir, const std::string& marker, const std::string& what) {
+void check_replaceable(const std::string& dir, const std::string& marker, const std::string& format,
+                       const std::string& what) {
   if (dir.empty()) throw std::runtime_error("--out: no output directory given");
   const fs::path p = normalised_dir(dir);
   std::error_code ec;
@@ -74,6 +78,13 @@ void check_replaceable(const std::string& dir, const std::string& marker, const 
   if (!fs::exists(p / marker, ec))
     throw std::runtime_error(dir + ": --out is a non-empty directory without " + marker + " (not " + what +
                              "; refusing to replace it)");
+  std::ifstream in(p / marker, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  const nlohmann::json j = nlohmann::json::parse(text.str(), nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object() || j.value("format", nlohmann::json()) != format)
+    throw std::runtime_error(dir + ": --out holds a " + marker + " that does not say \"format\": \"" + format +
+                             "\" (not " + what + "; refusing to replace it)");
 }
 
 void write_staged(const std::string& dir, const std::function<void(const fs::path& stage)>& fill) {

@@ -15,10 +15,17 @@ std::filesystem::path normalised_dir(const std::string& dir);
 
 // Refuses (std::runtime_error naming dir) an output directory that write_staged must not
 // replace: a file, a path under a file, the working directory or a folder above it, or a
-// non-empty directory without `marker` (a file every earlier output of this kind holds;
-// `what` names that kind in the message). Call before the work, so a bad --out fails in
-// seconds.
-void check_replaceable(const std::string& dir, const std::string& marker, const std::string& what);
+// non-empty directory whose `marker` (a JSON file every earlier output of this kind holds)
+// is missing or does not say "format": `format` (a folder of someone else's that happens to
+// hold a results.json is not ours to wipe); `what` names that kind in the message. Call
+// before the work, so a bad --out fails in seconds.
+void check_replaceable(const std::string& dir, const std::string& marker, const std::string& format,
+                       const std::string& what);
+
+// the "format" of each kind of output directory's marker file
+inline constexpr const char* kResultsFormat = "gear-results";      // results.json (eval reports)
+inline constexpr const char* kFlyFormat = "gear-fly-outcome";      // outcome.json (gear fly)
+inline constexpr const char* kRenderFormat = "gear-render";        // render.json (gear render)
 
 // fill(stage) writes the directory's files into stage; then stage becomes dir.
 // Exceptions from fill propagate, after the stage is removed.

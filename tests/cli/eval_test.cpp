@@ -20,7 +20,7 @@ class Eval : public GearCli {
   fs::path earlier_results() {
     const fs::path out = tmp / "out";
     fs::create_directories(out);
-    std::ofstream(out / "results.json") << "{\"earlier\": true}\n";
+    std::ofstream(out / "results.json") << "{\"format\": \"gear-results\", \"earlier\": true}\n";
     return out;
   }
 
@@ -41,7 +41,7 @@ TEST_F(Eval, MalformedScenarioLeavesOutUntouched) {
   EXPECT_NE(r.err.find(bad.string()), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("episodez"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;  // one line
-  EXPECT_EQ(slurp(out / "results.json"), "{\"earlier\": true}\n");
+  EXPECT_EQ(slurp(out / "results.json"), "{\"format\": \"gear-results\", \"earlier\": true}\n");
   EXPECT_EQ(entries(out), 1u);
   EXPECT_EQ(entries(tmp), 2u);  // out/ and the bad scenario: nothing staged or left over
 }
@@ -69,7 +69,7 @@ TEST_F(Eval, DeepOrHugeJsonGivesAShortErrorNotACrash) {
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.err.find("episodes"), std::string::npos) << r.err.substr(0, 400);
   EXPECT_LT(r.err.size(), 400u) << r.err.substr(0, 400);
-  EXPECT_EQ(slurp(out / "results.json"), "{\"earlier\": true}\n");
+  EXPECT_EQ(slurp(out / "results.json"), "{\"format\": \"gear-results\", \"earlier\": true}\n");
   EXPECT_FALSE(fs::exists(tmp / "fly"));
 }
 
@@ -94,7 +94,7 @@ TEST_F(Eval, MissingAndCorruptPolicyLeaveOutUntouched) {
            kept.string() + "'");
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.err.find("nonexistent.json"), std::string::npos) << r.err;
-  EXPECT_EQ(slurp(kept / "results.json"), "{\"earlier\": true}\n");
+  EXPECT_EQ(slurp(kept / "results.json"), "{\"format\": \"gear-results\", \"earlier\": true}\n");
 }
 
 TEST_F(Eval, RefusesAForeignOutputDirectory) {
@@ -107,6 +107,18 @@ TEST_F(Eval, RefusesAForeignOutputDirectory) {
   EXPECT_NE(r.err.find("results.json"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(mine / "thesis.tex"), "keep");
   EXPECT_EQ(entries(mine), 1u);
+  // a results.json that is not a gear report does not make the folder ours to replace
+  for (const std::string& text : {std::string("{\"not\": \"gear\"}"), std::string("not json"),
+                                  std::string("{\"format\": \"gear-fly-outcome\"}")}) {
+    std::ofstream(mine / "results.json") << text;
+    const GearRun again = gear("eval --policy geometric --scenario scenarios/smoke/hover.json --episodes 2 "
+                               "--out '" + mine.string() + "'");
+    EXPECT_EQ(again.rc, 1) << text;
+    EXPECT_NE(again.err.find("results.json that does not say \"format\": \"gear-results\""), std::string::npos)
+        << again.err;
+    EXPECT_EQ(slurp(mine / "thesis.tex"), "keep");
+    EXPECT_EQ(slurp(mine / "results.json"), text);
+  }
 }
 
 // refused before the first episode: --out . (the working directory), --out under a file,
@@ -214,7 +226,7 @@ TEST_F(Eval, WindAndLatencyDoNotDependOnThreads) {
 TEST_F(Eval, BadRobustnessKeysLeaveOutUntouched) {
   const fs::path out = tmp / "out";
   fs::create_directories(out);
-  std::ofstream(out / "results.json") << "{}";
+  std::ofstream(out / "results.json") << "{\"format\": \"gear-results\"}";
   const json base = json::parse(slurp(kSrc + "/scenarios/robustness/hover_combined.json"));
   const std::vector<std::pair<json, std::string>> cases = {
       {{{"physics", {{"scale", {{"mass", -1}}}}}}, "physics.scale.mass"},
@@ -239,7 +251,7 @@ TEST_F(Eval, BadRobustnessKeysLeaveOutUntouched) {
     EXPECT_NE(r.err.find("gear: error: "), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("bad.json"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find(key), std::string::npos) << key << ": " << r.err;
-    EXPECT_EQ(slurp(out / "results.json"), "{}");
+    EXPECT_EQ(slurp(out / "results.json"), "{\"format\": \"gear-results\"}");
   }
 }
 

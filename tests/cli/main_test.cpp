@@ -46,6 +46,9 @@ TEST_F(Main, OutOfRangeValuesNameTheFlagAndTheRange) {
         std::string("bench nn --variant mlp-film --batch 0"), std::string("bench nn --variant mlp-film --seconds inf"),
         std::string("bench physics --envs 2000000000 --seconds 0.2"),
         std::string("bench physics --seconds inf"),  // would never end
+        std::string("eval --policy geometric --scenario scenarios/smoke/hover.json --record 101 --out x"),
+        std::string("fly --policy geometric --sequence scenarios/sequences/combo.json --record 1001 --out x"),
+        std::string("eval --policy geometric --scenario scenarios/smoke/hover.json --episodes 10000001 --out x"),
         std::string("bench train --variant mlp-film --seconds 1e999"),
         std::string("quality --run x --scenario scenarios/smoke/hover.json --episodes 0 --out y"),
         std::string("fly --policy geometric --sequence scenarios/sequences/combo.json --record -2 --out x")}) {

@@ -142,7 +142,9 @@ TEST(ScenarioJson, OutOfRangeValues) {
   expect_all(error_of(j), {"key 'physics.randomization.drag' = 0.4", "could reach zero"});
   j = shipped("scenarios/smoke/hover.json");
   j["task_params"]["horizon_s"] = 0;
-  expect_all(error_of(j), {"key 'task_params.horizon_s' = 0", "(0, 60]"});
+  expect_all(error_of(j), {"key 'task_params.horizon_s' = 0", "[0.1, 60]"});
+  j["task_params"]["horizon_s"] = 1e-9;
+  expect_all(error_of(j), {"key 'task_params.horizon_s' = 1e-09", "[0.1, 60]"});
   j = shipped("scenarios/smoke/hover.json");
   j["start"]["altitude_m"] = 1.0;
   expect_all(error_of(j), {"key 'start.altitude_m' = 1.0", "[1.5, 100]"});
@@ -241,7 +243,9 @@ TEST(ScenarioJson, RobustnessBadValues) {
     return j;
   };
   expect_all(error_of(with([](json& j) { j["physics"]["scale"] = {{"mass", 0}}; })),
-             {"bad.json", "key 'physics.scale.mass' = 0", "(0, 5]"});
+             {"bad.json", "key 'physics.scale.mass' = 0", "[0.1, 5]"});
+  expect_all(error_of(with([](json& j) { j["physics"]["scale"] = {{"inertia", 1e-100}}; })),
+             {"key 'physics.scale.inertia' = 1e-100", "[0.1, 5]"});
   expect_all(error_of(with([](json& j) { j["physics"]["scale"] = {{"drag", -1}}; })),
              {"key 'physics.scale.drag' = -1"});
   expect_all(error_of(with([](json& j) { j["physics"]["scale"] = {{"motor_f_max", 0.25}}; })),

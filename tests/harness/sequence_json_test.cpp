@@ -91,6 +91,15 @@ TEST(SequenceJson, ShippedSequencesLoad) {
 
 TEST(SequenceJson, ErrorsNameFileStepAndKey) {
   {
+    // every step to its timeout, then the hold: at most an hour of flight (kept in memory)
+    json j = valid();
+    const json long_hover = {{"task", "hover"}, {"target", {0, 0, 3}}, {"trigger", "after_previous"}, {"timeout_s", 600}};
+    for (int i = 0; i < 5; ++i) j["steps"].push_back(long_hover);
+    EXPECT_EQ(error_of(j), "(no error)");  // 3000 s and the six short steps
+    j["steps"].push_back(long_hover);
+    expect_error(j, "steps", "(every step to its timeout_s, then hold_last_s), above 3600 s");
+  }
+  {
     json j = valid();
     j["steps"][2]["radius"] = 1.0;
     expect_error(j, "steps[2].radius", "unknown key");

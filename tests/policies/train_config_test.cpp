@@ -107,6 +107,18 @@ TEST(TrainConfig, StrictLoaderNamesFileAndKey) {
             std::string::npos);
   EXPECT_NE(error_of(R"({"tasks": {"commands": {"flip": [6, 4]}}})").find("tasks.commands.flip: lo 6 > hi 4"),
             std::string::npos);
+  // nets an agent file can hold (policies/agent.h), samples the buffers can hold, drones
+  // that can fly at the widest randomisation
+  EXPECT_NE(error_of(R"({"agent": {"hidden": 4097}})").find("agent.hidden: value 4097 outside [1, 4096]"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"agent": {"layers": 17}})").find("agent.layers"), std::string::npos);
+  EXPECT_NE(error_of(R"({"agent": {"film_hidden": 65536}})").find("agent.film_hidden"), std::string::npos);
+  EXPECT_NE(error_of(R"({"ppo": {"n_envs": 1048576, "rollout_steps": 100000}})")
+                .find("ppo.n_envs: n_envs × rollout_steps = 104857600000 samples per iteration, above 4194304"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"tasks": {"randomization": {"mass": 0.7, "motor_f_max": 0.7}}})")
+                .find("cfg.json: tasks.randomization: the weakest drone drawn (mass +70 %, motor_f_max -70 %)"),
+            std::string::npos);
   // the scalar limits of scenarios (harness::scalar_limits): no flip rate <= 0, no hover command
   EXPECT_NE(error_of(R"({"tasks": {"commands": {"flip": [-100, -50]}}})")
                 .find("tasks.commands.flip[0]: value -100 outside [0.1, 20]"),
