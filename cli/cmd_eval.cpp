@@ -183,6 +183,11 @@ reports::EvalReport evaluate(const EvalArgs& a, const std::string& sub) {
   std::vector<harness::Scenario> scenarios;
   for (const auto& path : a.scenarios) {
     scenarios.push_back(load_scenario_checked(path));
+    // a report's rows are keyed by scenario name: two of one name could not be told apart
+    for (std::size_t i = 0; i + 1 < scenarios.size(); ++i)
+      if (scenarios[i].name == scenarios.back().name)
+        throw std::runtime_error("--scenario " + path + ": name '" + scenarios.back().name + "' is also the name of " +
+                                 a.scenarios[i] + " (one report needs scenarios of distinct names)");
     if (a.seed) scenarios.back().seed = *a.seed;
     const int n = a.episodes > 0 ? a.episodes : scenarios.back().episodes;
     if (ranks > n)
@@ -283,7 +288,7 @@ void add_common(CLI::App* cmd, EvalArgs& a) {
   cmd->add_option("--episodes", a.episodes, "episodes per scenario (default: the scenario's)")
       ->check(CLI::Range(1, 10000000));
   // as a double the check also catches values past 2^63 that would wrap
-  cmd->add_option("--seed", a.seed, "seed for every scenario in [0, 2^63) (default: each scenario's)")
+  cmd->add_option("--seed", a.seed, "seed for every scenario in [0, 9.2e18] (default: each scenario's)")
       ->check(CLI::Range(0.0, 9.2e18));
   cmd->add_option("--threads", a.threads, "worker threads (default 0 = all cores)")->check(CLI::Range(0, 256));
   cmd->add_option("--out", a.out, "output directory (replaced as a whole on success)")->required();

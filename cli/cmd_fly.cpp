@@ -270,7 +270,7 @@ void add_fly(CLI::App& app) {
   cmd->add_flag("--randomize", args->randomize,
                 "perturb each repetition's start and randomise its drone (the sequence's "
                 "'randomize' block)");
-  cmd->add_option("--seed", args->seed, "overrides the sequence's seed, in [0, 2^63)")->check(CLI::Range(0.0, 9.2e18));
+  cmd->add_option("--seed", args->seed, "overrides the sequence's seed, in [0, 9.2e18]")->check(CLI::Range(0.0, 9.2e18));
   cmd->add_option("--threads", args->threads, "worker threads (0: all cores)")->check(CLI::Range(0, 256));
   cmd->add_option("--record", args->record, "repetitions whose flight log is kept for the plots")
       ->capture_default_str()

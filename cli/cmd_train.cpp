@@ -104,7 +104,7 @@ void add_train(CLI::App& app) {
   cmd->add_option("--variant", args->variant, "variant name (gear variants)");
   cmd->add_option("--tasks", args->tasks, "comma-separated subset of hover,flip,roll,rotate (default: all)");
   cmd->add_option("--steps", args->steps, "total env steps (overrides total_steps)")->check(CLI::Range(1LL, 1000000000000LL));
-  cmd->add_option("--seed", args->seed, "run seed in [0, 2^63) (overrides seed)")->check(CLI::Range(0.0, 9.2e18));
+  cmd->add_option("--seed", args->seed, "run seed in [0, 9.2e18] (overrides seed)")->check(CLI::Range(0.0, 9.2e18));
   cmd->add_option("--config", args->config, "training config JSON")->capture_default_str();
   cmd->add_option("--threads", args->threads, "worker threads (overrides threads)")->check(CLI::Range(1, 256));
   cmd->add_option("--out", args->out, "run directory")->required();

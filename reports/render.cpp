@@ -183,9 +183,10 @@ RenderSummary render_flight(const std::vector<harness::FlightSample>& samples,
   const double t0 = samples.front().t_s, t1 = samples.back().t_s;
   const double span_frames = (t1 - t0) * o.fps;
   if (!(span_frames >= 0) || span_frames + 1 > double(kMaxRenderFrames)) {
-    throw RenderError("render: the flight log covers " + std::to_string(t1 - t0) + " s, " +
-                      std::to_string(span_frames + 1) + " frames at " + std::to_string(o.fps) +
-                      " fps: more than the " + std::to_string(kMaxRenderFrames) +
+    char what[160];
+    std::snprintf(what, sizeof what, "the flight log covers %.2f s, %.0f frames at %g fps", t1 - t0,
+                  std::floor(span_frames) + 1, o.fps);
+    throw RenderError("render: " + std::string(what) + ": more than the " + std::to_string(kMaxRenderFrames) +
                       " frames one render writes (lower --fps or cut the log)");
   }
   const int n_frames = 1 + int(std::floor(span_frames + 1e-9));

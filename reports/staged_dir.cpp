@@ -1,9 +1,11 @@
 // Staging beside DIR, then swap by rename (see staged_dir.h).
 #include "reports/staged_dir.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -33,6 +35,28 @@ fs::path sibling(const fs::path& dir, const std::string& tag) {
   name.append(dir.filename().string()).append(1, '.').append(tag).append(1, '-');
   name.append(std::to_string(::getpid())).append(1, '-').append(std::to_string(stamp));
   return dir.parent_path() / name;
+}
+
+// staging and set-aside folders beside `dir` left by runs that were killed (their pid is
+// gone): a killed 10M-episode evaluation left gigabytes in a hidden folder
+void remove_stale_siblings(const fs::path& dir) {
+  std::error_code ec;
+  std::string prefix(1, '.');  // appended piecewise (GCC 12 -Wrestrict false positive)
+  prefix.append(dir.filename().string()).append(1, '.');
+  for (const auto& e : fs::directory_iterator(dir.parent_path(), ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    std::string rest = name.substr(prefix.size());
+    for (const char* tag : {"staging-", "old-"}) {
+      if (rest.rfind(tag, 0) != 0) continue;
+      rest = rest.substr(std::string(tag).size());
+      const std::size_t dash = rest.find('-');
+      if (dash == std::string::npos || dash == 0 || rest.find_first_not_of("0123456789") != dash) break;
+      const long pid = std::stol(rest.substr(0, dash));
+      if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(e.path(), ec);
+      break;
+    }
+  }
 }
 
 }  // namespace
@@ -90,6 +114,7 @@ void check_replaceable(const std::string& dir, const std::string& marker, const 
 void write_staged(const std::string& dir, const std::function<void(const fs::path& stage)>& fill) {
   const fs::path out = normalised_dir(dir);
   fs::create_directories(out.parent_path());
+  remove_stale_siblings(out);
   StagingDir stage{sibling(out, "staging")};
   fs::create_directory(stage.path);
   fill(stage.path);

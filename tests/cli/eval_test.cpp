@@ -97,6 +97,18 @@ TEST_F(Eval, MissingAndCorruptPolicyLeaveOutUntouched) {
   EXPECT_EQ(slurp(kept / "results.json"), "{\"format\": \"gear-results\", \"earlier\": true}\n");
 }
 
+// rows are keyed by scenario name: the same scenario twice (or two of one name) is refused
+TEST_F(Eval, RefusesTwoScenariosOfOneName) {
+  const std::string sc = kSrc + "/scenarios/smoke/hover.json";
+  const GearRun r = gear("eval --policy geometric --scenario '" + sc + "' --scenario '" + sc +
+                         "' --episodes 2 --out '" + (tmp / "twice").string() + "'");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("gear: error: --scenario " + sc + ": name 'smoke-hover' is also the name of " + sc),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(tmp / "twice"));
+}
+
 TEST_F(Eval, RefusesAForeignOutputDirectory) {
   const fs::path mine = tmp / "mine";
   fs::create_directories(mine);

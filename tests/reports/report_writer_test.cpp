@@ -58,6 +58,23 @@ TEST_F(ReportWriter, WritesEverything) {
   EXPECT_EQ(entries(out.parent_path()), 1u);  // no staging or old directory left
 }
 
+// a staging folder a killed run left beside DIR (its pid gone) is removed by the next
+// write; one of a live process (this one) stays
+TEST_F(ReportWriter, RemovesTheStagingFolderOfAKilledRun) {
+  const fs::path out = root / "eval";
+  const fs::path dead = root / ".eval.staging-999999999-1", live = root / (".eval.staging-" + std::to_string(::getpid()) + "-1");
+  const fs::path other = root / ".evaluation.staging-999999999-1";  // another DIR's
+  for (const fs::path& p : {dead, live, other}) {
+    fs::create_directories(p);
+    std::ofstream(p / "results.json") << "{}";
+  }
+  write_eval_report(testing::synthetic_report(), out.string(), {paper, false, {}});
+  EXPECT_FALSE(fs::exists(dead));
+  EXPECT_TRUE(fs::exists(live));
+  EXPECT_TRUE(fs::exists(other));
+  EXPECT_TRUE(fs::is_regular_file(out / "results.json"));
+}
+
 TEST_F(ReportWriter, FailureLeavesEarlierResultsUntouched) {
   const fs::path out = root / "eval";
   write_eval_report(testing::synthetic_report(false), out.string(), {paper, false, {}});
