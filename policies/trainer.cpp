@@ -409,7 +409,9 @@ void Trainer::update() {
       if (!std::isfinite(sum.total)) {
         throw std::runtime_error("Trainer: non-finite PPO loss at iteration " + std::to_string(iteration_) +
                                  " epoch " + std::to_string(epoch) + " (policy " +
-                                 std::to_string(sum.policy) + ", value " + std::to_string(sum.value) + ")");
+                                 std::to_string(sum.policy) + ", value " + std::to_string(sum.value) +
+                                 "): the training diverged; a lower learning rate (lr) or gradient clipping "
+                                 "(ppo.max_grad_norm) usually keeps it finite");
       }
       const double grad_norm = agent_->apply_gradients(ws, lr_, config_.ppo.max_grad_norm, over_ranks);
       accum_->add_minibatch(sum, grad_norm, guide_loss);
