@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <sstream>
+#include <vector>
 
 #include "harness/task.h"
 
@@ -103,7 +104,17 @@ std::string summary_markdown(const EvalReport& r, const PaperTable* paper) {
         << ")";
   else
     out << " (not found: pass --paper-table FILE to show it)";
-  out << ".\n\n| Method | Source |";
+  out << ".";
+  // one column set per task: where the report holds several scenarios of a task, say which
+  for (harness::Task t : harness::kAllTasks) {
+    std::vector<const ScenarioRecord*> of_task;
+    for (const auto& s : r.scenarios)
+      if (s.task == t) of_task.push_back(&s);
+    if (of_task.size() > 1)
+      out << " " << task_head(t) << " columns: the first of its " << of_task.size() << " scenarios, `"
+          << of_task.front()->path << "` (every scenario's rows are in the sections below).";
+  }
+  out << "\n\n| Method | Source |";
   for (harness::Task t : harness::kAllTasks)
     out << ' ' << task_head(t) << " SR (%) ↑ | " << task_head(t) << " SCD ↓ | " << harness::error_name(t)
         << " ↓ |";

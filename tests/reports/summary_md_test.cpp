@@ -59,6 +59,19 @@ TEST(SummaryMd, TableOneLayoutWithPaperRows) {
   EXPECT_GT(note, md.find("| classical control | **ours** |"));
 }
 
+// a task with several scenarios: the Table I columns say which one they show
+TEST(SummaryMd, SaysWhichScenarioATaskWithSeveralShows) {
+  EvalReport r = testing::synthetic_report(false);
+  EXPECT_EQ(summary_markdown(r, nullptr).find("columns: the first of its"), std::string::npos);
+  r.scenarios.push_back({"scenarios/validation/flip.json", std::string(64, 'd'), "validation-flip",
+                         harness::Task::flip, 52, 13, {2, 8}, {4, 6}});
+  r.policies[0].runs.push_back(testing::synthetic_run(harness::Task::flip, 2, 52));
+  const std::string md = summary_markdown(r, nullptr);
+  EXPECT_NE(md.find("Flip columns: the first of its 2 scenarios, `scenarios/smoke/flip.json`"), std::string::npos)
+      << md;
+  EXPECT_EQ(md.find("Hover columns:"), std::string::npos);
+}
+
 TEST(SummaryMd, WithoutPaperTable) {
   const std::string md = summary_markdown(testing::synthetic_report(false), nullptr);
   EXPECT_NE(md.find("not found"), std::string::npos);
