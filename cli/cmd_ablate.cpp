@@ -509,7 +509,7 @@ void add_ablate(CLI::App& app) {
   auto e = std::make_shared<AblateEvalArgs>();
   auto* eval = ablate->add_subcommand("eval", "evaluate the campaign's policies; Table I across seeds");
   eval->add_option("--campaign", e->campaign, "campaign JSON (e.g. campaigns/table1.json)")->required();
-  eval->add_option("--out", e->out, "report directory (replaced as a whole on success)")->required();
+  eval->add_option("--out", e->out, "report directory (replaced as a whole on success)")->required()->check(kNonEmpty);
   eval->add_option("--episodes", e->episodes, "episodes per scenario (default: the campaign's)")
       ->check(CLI::Range(1, 10000000));
   eval->add_option("--threads", e->threads, "worker threads (default 0 = all cores)")->check(CLI::Range(0, 256));

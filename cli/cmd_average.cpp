@@ -14,7 +14,9 @@
 
 #include "cli/commands.h"
 #include "cli/text_file.h"
+#include "harness/json_limits.h"
 #include "harness/sha256.h"
+#include "policies/agent.h"
 #include "policies/average.h"
 
 namespace gear::cli {
@@ -32,9 +34,36 @@ void run_average(const std::vector<std::string>& paths, const std::string& out) 
     inputs.push_back({{"path", p}, {"sha256", harness::sha256_file(p)}});
   }
   if (fs::is_directory(out)) throw std::runtime_error("--out " + out + ": is a directory (give a file name)");
+  // the result replaces --out by rename: only an agent file may be replaced, never a link,
+  // a device or anyone's other file
+  const fs::file_status st = fs::symlink_status(out);
+  if (fs::exists(st)) {
+    if (fs::is_symlink(st)) throw std::runtime_error("--out " + out + ": is a symbolic link (give the file itself)");
+    if (!fs::is_regular_file(st)) throw std::runtime_error("--out " + out + ": exists and is not a regular file");
+    try {
+      policies::load_agent(out);
+    } catch (const std::exception& e) {
+      throw std::runtime_error("--out " + out + ": exists and is not an agent file, refusing to replace it (" +
+                               e.what() + ")");
+    }
+  }
   const fs::path parent = fs::path(out).parent_path();
   if (!parent.empty() && !fs::is_directory(parent))
     throw std::runtime_error("--out " + out + ": folder " + parent.string() + " does not exist");
+  {
+    const std::string rec = out + ".json";
+    const fs::file_status rs = fs::symlink_status(rec);
+    if (fs::exists(rs) && (fs::is_symlink(rs) || !fs::is_regular_file(rs)))
+      throw std::runtime_error("--out " + out + ": " + rec + " (its record) exists and is not a regular file");
+    if (fs::exists(rs)) {
+      const std::string text = read_text(rec);  // (nesting checked first, as for every input)
+      const auto j = harness::json_input_error(text) ? nlohmann::json()
+                                                     : nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+      if (!j.is_object() || j.value("what", std::string()) != "uniform weight average (gear average)")
+        throw std::runtime_error("--out " + out + ": " + rec +
+                                 " exists and is not a gear average record, refusing to replace it");
+    }
+  }
   const auto agent = policies::average_agents(paths);
   const std::string record_path = out + ".json", record_tmp = record_path + ".tmp";
   write_text(record_tmp, nlohmann::json{{"what", "uniform weight average (gear average)"},
@@ -65,7 +94,7 @@ void add_average(CLI::App& app) {
   auto out = std::make_shared<std::string>();
   cmd->add_option("--policy", *paths, "agent files to average (at least two, one variant and config)")
       ->required();
-  cmd->add_option("--out", *out, "agent file to write (and a provenance record at OUT.json)")->required();
+  cmd->add_option("--out", *out, "agent file to write (and a provenance record at OUT.json)")->required()->check(kNonEmpty);
   cmd->callback([paths, out] { run_average(*paths, *out); });
 }
 

@@ -291,7 +291,7 @@ void add_common(CLI::App* cmd, EvalArgs& a) {
   cmd->add_option("--seed", a.seed, "seed for every scenario in [0, 9.2e18] (default: each scenario's)")
       ->check(CLI::Range(0.0, 9.2e18));
   cmd->add_option("--threads", a.threads, "worker threads (default 0 = all cores)")->check(CLI::Range(0, 256));
-  cmd->add_option("--out", a.out, "output directory (replaced as a whole on success)")->required();
+  cmd->add_option("--out", a.out, "output directory (replaced as a whole on success)")->required()->check(kNonEmpty);
   cmd->add_option("--paper-table", a.paper_table,
                   "the paper's Table I JSON (default: ../shared/paper/table1.json, else "
                   "reports/paper_table1.json)");
@@ -439,7 +439,8 @@ void add_eval(CLI::App& app) {
                   "--format c, compiled as a shared object); repeat for one row per policy")
       ->required();
   cmd->add_option("--scenario", args->scenarios, "scenario JSON files")->required();
-  cmd->add_option("--label", args->labels, "row label per --policy, in order (default: the variant's name)");
+  cmd->add_option("--label", args->labels, "row label per --policy, in order (default: the variant's name)")
+      ->check(kLabel);
   add_common(cmd, *args);
   cmd->callback([args] {
     if (!args->labels.empty() && args->labels.size() != args->policies.size())

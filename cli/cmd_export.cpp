@@ -89,11 +89,16 @@ void write_export(const ExportArgs& a, const Exported& e) {
   fs::create_directories(a.out, ec);
   if (ec) throw std::runtime_error("--out " + a.out + ": cannot create the directory (" + ec.message() + ")");
   std::vector<std::pair<fs::path, fs::path>> moves;
-  for (const auto& [name, text] : e.files) {
-    const fs::path final_path = fs::path(a.out) / name;
-    const fs::path tmp = fs::path(a.out) / ("." + name + ".tmp");
-    write_text(tmp, text);
-    moves.emplace_back(tmp, final_path);
+  try {
+    for (const auto& [name, text] : e.files) {
+      const fs::path final_path = fs::path(a.out) / name;
+      const fs::path tmp = fs::path(a.out) / ("." + name + ".tmp");
+      moves.emplace_back(tmp, final_path);
+      write_text(tmp, text);
+    }
+  } catch (...) {
+    for (const auto& m : moves) fs::remove(m.first, ec);  // a full disk leaves no half file behind
+    throw;
   }
   for (const auto& [tmp, final_path] : moves) fs::rename(tmp, final_path);
 }
@@ -233,7 +238,7 @@ void add_export(CLI::App& app) {
   cmd->add_option("--policy", args->policy, "agent file written by gear train")->required();
   cmd->add_option("--format", args->format, "c (gear_policy.h + gear_policy.c) or onnx")
       ->capture_default_str();
-  cmd->add_option("--out", args->out, "directory to write into (created if missing)")->required();
+  cmd->add_option("--out", args->out, "directory to write into (created if missing)")->required()->check(kNonEmpty);
   cmd->add_option("--airframe", args->airframe, "preset whose thrust and rate limits scale the action")
       ->capture_default_str();
   cmd->callback([args] { run_export(*args); });

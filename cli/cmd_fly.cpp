@@ -280,7 +280,7 @@ void add_fly(CLI::App& app) {
   cmd->add_flag("--manual-stdin", args->manual_stdin,
                 "manual triggers from Enter on stdin (one repetition, real time)");
   cmd->add_flag_callback("--no-plots", [args] { args->plots = false; }, "skip the PNG figures");
-  cmd->add_option("--out", args->out, "output directory")->required();
+  cmd->add_option("--out", args->out, "output directory")->required()->check(kNonEmpty);
   cmd->callback([args] { run_fly(*args); });
 }
 

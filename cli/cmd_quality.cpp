@@ -249,14 +249,14 @@ void add_quality(CLI::App& app) {
   auto a = std::make_shared<QualityArgs>();
   auto* cmd = app.add_subcommand("quality", "time-to-quality curves: evaluate training runs' policy snapshots");
   cmd->add_option("--run", a->runs, "training run directory with snapshots/ (repeat)");
-  cmd->add_option("--label", a->labels, "legend label per --run");
+  cmd->add_option("--label", a->labels, "legend label per --run")->check(kLabel);
   cmd->add_option("--scenario", a->scenarios, "scenario files (e.g. scenarios/validation/*.json), with --run");
   cmd->add_option("--from-csv", a->from_csv,
                   "rows of an earlier time_to_quality.csv to plot beside the runs, not evaluated again (repeat)");
   cmd->add_option("--episodes", a->episodes, "episodes per scenario and snapshot")->check(CLI::Range(1, 10000000))
       ->capture_default_str();
   cmd->add_option("--threads", a->threads, "worker threads (default 0 = all cores)")->check(CLI::Range(0, 256));
-  cmd->add_option("--out", a->out, "output directory (replaced as a whole on success)")->required();
+  cmd->add_option("--out", a->out, "output directory (replaced as a whole on success)")->required()->check(kNonEmpty);
   cmd->callback([a] { run_quality(*a); });
 }
 

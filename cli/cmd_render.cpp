@@ -101,7 +101,7 @@ void add_render(CLI::App& app) {
       "render", "play a flight log back as an MP4 (H.264) and a strip (offscreen OpenGL through EGL)");
   cmd->add_option("--trajectory", args->trajectory, "flight log CSV written by 'gear fly'")
       ->required();
-  cmd->add_option("--out", args->out, "output directory")->required();
+  cmd->add_option("--out", args->out, "output directory")->required()->check(kNonEmpty);
   cmd->add_option("--repetition", args->repetition, "which recorded repetition of the flight log")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000000));

@@ -107,18 +107,21 @@ void add_train(CLI::App& app) {
   cmd->add_option("--seed", args->seed, "run seed in [0, 9.2e18] (overrides seed)")->check(CLI::Range(0.0, 9.2e18));
   cmd->add_option("--config", args->config, "training config JSON")->capture_default_str();
   cmd->add_option("--threads", args->threads, "worker threads (overrides threads)")->check(CLI::Range(1, 256));
-  cmd->add_option("--out", args->out, "run directory")->required();
+  cmd->add_option("--out", args->out, "run directory")->required()->check(kNonEmpty);
   cmd->add_flag("--resume", args->resume, "continue the run in --out from its last checkpoint");
   cmd->add_option("--snapshots", args->snapshots, "save K evenly spaced policy snapshots in DIR/snapshots/")
       ->check(CLI::Range(1, 1000));
   cmd->add_option("--init", args->init, "start from this policy (same variant and sizes): fine-tuning")
       ->excludes("--resume");
-  cmd->callback([args] { run_train_on_ranks(*args); });
+  cmd->callback([args, cmd] {
+    args->config_given = cmd->get_option("--config")->count() > 0;
+    run_train_on_ranks(*args);
+  });
 
   auto cargs = std::make_shared<std::pair<std::vector<std::string>, std::string>>();
   auto* curves = app.add_subcommand("curves", "training-curve PNGs from train_log.csv files (seeds -> 95% CI)");
   curves->add_option("--log", cargs->first, "train_log.csv (repeat for seeds)")->required();
-  curves->add_option("--out", cargs->second, "output directory")->required();
+  curves->add_option("--out", cargs->second, "output directory")->required()->check(kNonEmpty);
   curves->callback([cargs] {
     for (const auto& log : cargs->first) require_file("--log", log);
     check_same_run(cargs->first);

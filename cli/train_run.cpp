@@ -3,12 +3,17 @@
 // selection of the run's policy among its snapshots, if it has one.
 #include "cli/train_run.h"
 
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -33,6 +38,7 @@
 #include "policies/trainer.h"
 #include "policies/variants.h"
 #include "reports/results_json.h"
+#include "reports/staged_dir.h"
 #include "reports/training_curves.h"
 
 namespace gear::cli {
@@ -294,6 +300,8 @@ void train_to_end(Trainer& trainer, const fs::path& dir, const std::string& vari
   log.close();
   const fs::path policy_path = dir / "policy";
   trainer.agent().save(policy_path.string());
+  std::error_code gone;
+  fs::remove(dir / "interrupted.policy", gone);  // an earlier stop's policy: the run has gone past it
   // a check that the policy file loads as what gear eval will see
   policies::load_agent(policy_path.string(), variant);
   reports::write_training_curves({log_path.string()}, (dir / "curves").string(),
@@ -349,10 +357,93 @@ class Snapshots {
   std::int64_t total_, last_ = 0;
 };
 
+constexpr const char* kLockName = ".gear-train.lock";
+
+// a new run goes into a new or empty folder (a report or anyone's files beside a run would
+// be mixed with it, and a later gear eval --out there would remove the run)
 void check_out_dir_free(const fs::path& out) {
+  const std::string shown = reports::shown_path(out.string());
   if (fs::exists(out / "train_log.csv") || fs::exists(out / "checkpoint") || fs::exists(out / "config.json")) {
-    throw std::runtime_error(out.string() + " already holds a training run; use --resume or another --out");
+    throw std::runtime_error(shown + " already holds a training run; use --resume or another --out");
   }
+  std::error_code ec;
+  if (!fs::exists(out, ec)) return;
+  if (!fs::is_directory(out, ec)) throw std::runtime_error(shown + ": --out exists and is not a directory");
+  for (const auto& e : fs::directory_iterator(out, ec))
+    if (e.path().filename() != kLockName)
+      throw std::runtime_error(shown + ": --out is a non-empty folder that holds no training run (it has " +
+                               reports::shown_path(e.path().filename().string()) +
+                               "); give a new or empty folder");
+}
+
+// One gear train per run folder: an advisory lock on DIR/.gear-train.lock, held for the
+// whole call (two --resume of one run would both append to its log). Released with the
+// object: the lock file is removed, and so is DIR if this call created it and left it empty
+// (a refused start writes nothing).
+class RunLock {
+ public:
+  explicit RunLock(const fs::path& dir) : dir_(dir), file_(dir / kLockName) {
+    std::error_code ec;
+    created_ = !fs::exists(dir_, ec);
+    fs::create_directories(dir_, ec);
+    if (ec) throw std::runtime_error(reports::shown_path(dir_.string()) + ": --out: cannot create it (" + ec.message() + ")");
+    for (;;) {
+      fd_ = ::open(file_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+      if (fd_ < 0) throw std::runtime_error(file_.string() + ": cannot open the run's lock file (" + std::strerror(errno) + ")");
+      if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+        const int err = errno;
+        ::close(fd_);
+        fd_ = -1;
+        if (err == EWOULDBLOCK)
+          throw std::runtime_error(reports::shown_path(dir_.string()) +
+                                   ": another gear train is writing this run (it holds " + kLockName +
+                                   "); wait for it to end or give another --out");
+        throw std::runtime_error(file_.string() + ": cannot lock it (" + std::strerror(err) + ")");
+      }
+      // a holder that has just released removes the file: only the file at the path counts
+      struct stat held {}, at {};
+      if (::fstat(fd_, &held) == 0 && ::stat(file_.c_str(), &at) == 0 && held.st_ino == at.st_ino &&
+          held.st_dev == at.st_dev)
+        break;
+      ::close(fd_);
+      fd_ = -1;
+    }
+  }
+  RunLock(const RunLock&) = delete;
+  RunLock& operator=(const RunLock&) = delete;
+  ~RunLock() {
+    ::unlink(file_.c_str());
+    ::close(fd_);
+    std::error_code ec;
+    if (created_ && fs::is_empty(dir_, ec)) fs::remove(dir_, ec);
+  }
+
+ private:
+  fs::path dir_, file_;
+  int fd_ = -1;
+  bool created_ = false;
+};
+
+// --config on --resume must name the run's own file, unchanged (the run goes on with the
+// settings config.json recorded); that file edited since the start is only reported
+void check_resume_config(const json& record, const TrainArgs& a, const fs::path& config_path) {
+  const std::string file = record.value("config_file", std::string());
+  const std::string sha = record.value("config_sha256", std::string());
+  std::error_code ec;
+  if (a.config_given) {
+    if (file.empty() || fs::weakly_canonical(a.config, ec) != fs::weakly_canonical(file, ec))
+      throw std::runtime_error("--config " + a.config + ": a resumed run keeps its settings, and " +
+                               config_path.string() + " names " + (file.empty() ? "no config file" : file) +
+                               " (drop --config, or give another --out for a new run)");
+    if (!sha.empty() && (!fs::is_regular_file(a.config, ec) || harness::sha256_file(a.config) != sha))
+      throw std::runtime_error("--config " + a.config + ": changed since the run started (" + config_path.string() +
+                               " recorded sha256 " + sha.substr(0, 12) +
+                               "); a resumed run keeps the settings it recorded (drop --config, or start a new run)");
+    return;
+  }
+  if (!file.empty() && !sha.empty() && fs::is_regular_file(file, ec) && harness::sha256_file(file) != sha)
+    std::cerr << "gear: note: " << file << " changed since the run started (" << config_path.string()
+              << " recorded sha256 " << sha.substr(0, 12) << "); resuming with the settings the run recorded\n";
 }
 
 // ---- one stage ----
@@ -761,10 +852,13 @@ bool train_run_finished(const std::string& dir) {
 
 void run_train(const TrainArgs& a) {
   const fs::path out(a.out);
+  reports::check_out_path(a.out);
   if (a.resume) {
     const fs::path config_path = out / "config.json";
     if (!fs::exists(config_path)) throw std::runtime_error(config_path.string() + ": no run to resume");
+    const RunLock lock(out);
     json record = read_run_record(config_path);
+    check_resume_config(record, a, config_path);
     if (!record.contains("stages")) return run_single(a);
     // every stage's config before anything is written (run_stages reads them again)
     for (std::size_t i = 0; i < record["stages"].size(); ++i)
@@ -787,7 +881,10 @@ void run_train(const TrainArgs& a) {
     write_text(config_path, record.dump(2) + "\n");
     return run_stages(out, a.threads);
   }
+  check_out_dir_free(out);
   policies::TrainRecipe recipe = policies::load_train_recipe(a.config);
+  const RunLock lock(out);
+  check_out_dir_free(out);  // again under the lock: a run started beside this call
   if (!recipe.staged) return run_single(a);
   start_staged(a, std::move(recipe));
 }

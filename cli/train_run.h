@@ -29,6 +29,7 @@ struct TrainArgs {
   int threads = 0;
   int snapshots = 0;  // K evenly spaced policy snapshots over the run (0: none)
   bool resume = false;
+  bool config_given = false;  // --config named on the command line (not the default)
 };
 
 // throws with a message naming the file and key at fault; writes nothing before every

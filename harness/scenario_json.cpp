@@ -146,6 +146,10 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
   sc.path = path;
   sc.sha256 = sha256_hex(text);
   sc.name = rd.string(j, "", "name");
+  // the name becomes a report's row, a Markdown cell and part of plot file names
+  if (sc.name.size() > 100 || sc.name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                                                          "0123456789._+-") != std::string::npos)
+    rd.fail("name", &j["name"], "expected at most 100 of the characters A-Z a-z 0-9 . _ + -");
   if (j.contains("description") && !j["description"].is_string())
     rd.fail("description", &j["description"], "expected a string");
   {

@@ -1,6 +1,7 @@
 // JSON for Campaign (policies/campaign.h): a strict reader naming the file and key of
 // every fault; the recipe and every scenario of the suite are loaded here, so a campaign
 // that would fail hours into training fails before the first run.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -37,6 +38,39 @@ std::vector<std::string> strings(const json& j, const std::string& key, const st
     out.push_back(v[i].get<std::string>());
   }
   return out;
+}
+
+// policies_dir and work_dir: apart (publishing replaces a run's folder, which would take
+// the work run's checkpoint and snapshots with it), neither the working directory nor a
+// folder above it, and creatable (no file on the way)
+void check_dirs(const Campaign& c, const std::string& file) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const auto norm = [&](const std::string& d) {
+    fs::path p = fs::weakly_canonical(fs::absolute(d), ec).lexically_normal();
+    if (p.filename().empty()) p = p.parent_path();
+    return p;
+  };
+  const auto within = [](const fs::path& inner, const fs::path& outer) {  // inner == outer or below it
+    const auto [o_end, i_it] = std::mismatch(outer.begin(), outer.end(), inner.begin(), inner.end());
+    return o_end == outer.end();
+  };
+  const fs::path cwd = norm(fs::current_path(ec).string());
+  const fs::path pol = norm(c.policies_dir), work = norm(c.work_dir);
+  for (const auto& [key, dir] : {std::pair<const char*, fs::path>{"policies_dir", pol}, {"work_dir", work}}) {
+    const std::string value = key == std::string("policies_dir") ? c.policies_dir : c.work_dir;
+    if (within(cwd, dir)) fail(file, key, "\"" + value + "\" is the working directory or a folder above it");
+    for (fs::path up = dir; !up.empty(); up = up.parent_path()) {
+      if (fs::exists(up, ec)) {
+        if (!fs::is_directory(up, ec)) fail(file, key, "\"" + value + "\": " + up.string() + " is not a directory");
+        break;
+      }
+      if (up == up.parent_path()) break;
+    }
+  }
+  if (within(pol, work) || within(work, pol))
+    fail(file, "work_dir", "\"" + c.work_dir + "\" and policies_dir \"" + c.policies_dir +
+                               "\" overlap (publishing a run would remove its work folder)");
 }
 
 }  // namespace
@@ -136,13 +170,23 @@ Campaign load_campaign(const std::string& path) {
     fail(path, "recipe", e.what());
   }
   c.suite = strings(j, "suite", path);
+  std::vector<std::string> names;
   for (std::size_t i = 0; i < c.suite.size(); ++i) {
+    const std::string at = "suite[" + std::to_string(i) + "]";
+    std::string name;
     try {
-      harness::load_scenario(c.suite[i]);
+      name = harness::load_scenario(c.suite[i]).name;
     } catch (const std::exception& e) {
-      fail(path, "suite[" + std::to_string(i) + "]", e.what());
+      fail(path, at, e.what());
     }
+    // one report needs scenarios of distinct names (gear eval refuses it later)
+    const auto same = std::find(names.begin(), names.end(), name);
+    if (same != names.end())
+      fail(path, at, c.suite[i] + " has the scenario name \"" + name + "\" of suite[" +
+                         std::to_string(same - names.begin()) + "] (a report needs distinct scenarios)");
+    names.push_back(name);
   }
+  check_dirs(c, path);
   return c;
 }
 

@@ -121,10 +121,12 @@ std::vector<harness::Task> parse_task_list(const std::string& csv) {
   std::stringstream ss(csv);
   std::string name;
   while (std::getline(ss, name, ',')) {
-    if (name.empty()) continue;
+    if (name.empty()) throw TrainConfigError("--tasks: an empty task name in \"" + csv + "\"");
     try {
       const harness::Task t = harness::task_from_string(name);
-      if (std::find(out.begin(), out.end(), t) == out.end()) out.push_back(t);
+      if (std::find(out.begin(), out.end(), t) != out.end())
+        throw TrainConfigError("--tasks: " + name + " is named twice in \"" + csv + "\"");
+      out.push_back(t);
     } catch (const std::invalid_argument& e) {
       throw TrainConfigError(std::string("--tasks: ") + e.what());
     }

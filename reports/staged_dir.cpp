@@ -69,40 +69,61 @@ fs::path normalised_dir(const std::string& dir) {
   return p;
 }
 
-void check_replaceable(const std::string& dir, const std::string& marker, const std::string& format,
-                       const std::string& what) {
+std::string shown_path(const std::string& path) {
+  if (path.size() <= 80) return path;
+  return path.substr(0, 38) + "..." + path.substr(path.size() - 39);
+}
+
+void check_out_path(const std::string& dir) {
   if (dir.empty()) throw std::runtime_error("--out: no output directory given");
+  const std::string shown = shown_path(dir);
+  // too long a name would fail at the first write, after the work
   const fs::path p = normalised_dir(dir);
+  if (p.string().size() >= 4000) throw std::runtime_error(shown + ": --out: the path is longer than 4000 bytes");
+  for (const auto& part : p)
+    if (part.string().size() > 200)
+      throw std::runtime_error(shown + ": --out: a folder name is longer than 200 bytes (with its staging "
+                               "suffix it would exceed the file system's 255)");
   std::error_code ec;
   // replacing the working directory (or a folder above it) would pull the caller's files away
   const fs::path cwd = fs::weakly_canonical(fs::current_path(ec), ec), target = fs::weakly_canonical(p, ec);
   if (!target.empty() && !cwd.empty()) {
     const auto [t_end, c_it] = std::mismatch(target.begin(), target.end(), cwd.begin(), cwd.end());
     if (t_end == target.end())
-      throw std::runtime_error(dir + ": --out is the working directory or a folder above it (give a folder of its own)");
+      throw std::runtime_error(shown + ": --out is the working directory or a folder above it (give a folder of its own)");
   }
   // a parent that is a file, or a path that cannot be created, fails now, not after the run
   for (fs::path up = p.parent_path().empty() ? fs::path(".") : p.parent_path(); !up.empty();
        up = up.parent_path()) {
     if (fs::exists(up, ec)) {
-      if (!fs::is_directory(up, ec)) throw std::runtime_error(dir + ": --out: " + up.string() + " is not a directory");
+      if (!fs::is_directory(up, ec)) throw std::runtime_error(shown + ": --out: " + shown_path(up.string()) + " is not a directory");
       // the staging folder will be made here (or below): try it now (/proc, a read-only
       // mount, no permission)
       const fs::path probe = up / (".gear-probe-" + std::to_string(::getpid()));
       fs::remove_all(probe, ec);  // a probe a killed run of this pid left
       if (!fs::create_directory(probe, ec) || ec)
-        throw std::runtime_error(dir + ": --out: cannot create folders in " + up.string() +
+        throw std::runtime_error(shown + ": --out: cannot create folders in " + shown_path(up.string()) +
                                  (ec ? " (" + ec.message() + ")" : std::string()));
       fs::remove(probe, ec);
       break;
     }
     if (up == up.parent_path()) break;
   }
+}
+
+void check_replaceable(const std::string& dir, const std::string& marker, const std::string& format,
+                       const std::string& what) {
+  check_out_path(dir);
+  const fs::path p = normalised_dir(dir);
+  std::error_code ec;
+  // replacing a link by a folder would leave the folder it points to stale
+  if (fs::is_symlink(p, ec))
+    throw std::runtime_error(shown_path(dir) + ": --out is a symbolic link (give the folder it points to)");
   if (!fs::exists(p, ec)) return;
-  if (!fs::is_directory(p, ec)) throw std::runtime_error(dir + ": --out exists and is not a directory");
+  if (!fs::is_directory(p, ec)) throw std::runtime_error(shown_path(dir) + ": --out exists and is not a directory");
   if (fs::is_empty(p, ec)) return;
   if (!fs::exists(p / marker, ec))
-    throw std::runtime_error(dir + ": --out is a non-empty directory without " + marker + " (not " + what +
+    throw std::runtime_error(shown_path(dir) + ": --out is a non-empty directory without " + marker + " (not " + what +
                              "; refusing to replace it)");
   std::ifstream in(p / marker, std::ios::binary);
   std::ostringstream text;
@@ -112,7 +133,7 @@ void check_replaceable(const std::string& dir, const std::string& marker, const 
                                ? nlohmann::json()
                                : nlohmann::json::parse(text.str(), nullptr, /*allow_exceptions=*/false);
   if (!j.is_object() || j.value("format", nlohmann::json()) != format)
-    throw std::runtime_error(dir + ": --out holds a " + marker + " that does not say \"format\": \"" + format +
+    throw std::runtime_error(shown_path(dir) + ": --out holds a " + marker + " that does not say \"format\": \"" + format +
                              "\" (not " + what + "; refusing to replace it)");
 }
 

@@ -13,6 +13,15 @@ namespace gear::reports {
 // dir as an absolute, normal path without a trailing separator ("out/" -> /abs/out)
 std::filesystem::path normalised_dir(const std::string& dir);
 
+// dir as shown in a message: at most 80 characters (the middle of a longer path elided)
+std::string shown_path(const std::string& path);
+
+// Refuses (std::runtime_error naming dir) an output path no command may write: empty, too
+// long a path or folder name, the working directory or a folder above it, a parent that is
+// a file, or a place where folders cannot be created (/proc, a read-only mount). Call
+// before the work.
+void check_out_path(const std::string& dir);
+
 // Refuses (std::runtime_error naming dir) an output directory that write_staged must not
 // replace: a file, a path under a file, the working directory or a folder above it, or a
 // non-empty directory whose `marker` (a JSON file every earlier output of this kind holds)

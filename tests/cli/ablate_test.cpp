@@ -7,6 +7,10 @@
 // another recipe made; a bad campaign or --out is refused with nothing trained or written.
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <utility>
+#include <vector>
+
 #include "gear_cli.h"
 
 namespace {
@@ -156,6 +160,24 @@ TEST_F(Ablate, RefusesABadCampaignOrOutWritingNothing) {
   const GearRun dup = gear("ablate train --campaign '" + campaign({{"seeds", {2, 2}}}).string() + "'");
   EXPECT_EQ(dup.rc, 1);
   EXPECT_NE(dup.err.find("seeds[1]"), std::string::npos) << dup.err;
+
+  // folders that would lose or scatter work, and a suite with one scenario twice
+  std::ofstream(tmp / "afile") << "x";
+  const std::string w = (tmp / "work").string();
+  for (const auto& [patch, want] : std::vector<std::pair<json, std::string>>{
+           {{{"policies_dir", w}, {"work_dir", w}}, "work_dir: "},
+           {{{"work_dir", (tmp / "policies" / "w").string()}}, "overlap"},
+           {{{"work_dir", "."}}, "is the working directory or a folder above it"},
+           {{{"policies_dir", (tmp / "afile" / "p").string()}}, "afile is not a directory"},
+           {{{"suite", {"scenarios/smoke/hover.json", "scenarios/smoke/hover.json"}}}, "suite[1]: "}}) {
+    const GearRun r = gear("ablate train --dry-run --campaign '" + campaign(patch).string() + "'");
+    EXPECT_EQ(r.rc, 1) << patch.dump();
+    EXPECT_NE(r.err.find("gear: error: " + (tmp / "campaign.json").string() + ": "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(want), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(tmp / "work"));
+  EXPECT_FALSE(fs::exists(tmp / "policies"));
 
   const GearRun empty = gear("ablate eval --campaign '" + campaign({{"seeds", json::array()}}).string() +
                              "' --out '" + (tmp / "r").string() + "'");

@@ -2,6 +2,8 @@
 // its provenance record (inputs with sha256, git revision), and bad input (one file,
 // another variant, --out one of the inputs): one "gear: error:" line, exit 1, nothing
 // written and the inputs untouched.
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
@@ -52,6 +54,20 @@ TEST_F(Average, BadInputWritesNothing) {
   const auto self = gear("average --policy " + copy + " --policy " + kFilm2 + " --out " + copy);
   EXPECT_EQ(self.rc, 1);
   EXPECT_NE(self.err.find("is one of the --policy files"), std::string::npos) << self.err;
+  EXPECT_EQ(slurp(copy), before);
+  // --out is replaced by rename: a link, a FIFO or someone's file are refused, untouched
+  std::ofstream(tmp / "notes.txt") << "mine";
+  fs::create_symlink(copy, tmp / "link.policy");
+  ASSERT_EQ(::mkfifo((tmp / "fifo").c_str(), 0644), 0);
+  for (const std::string& name : {"notes.txt", "link.policy", "fifo"}) {
+    const auto r = gear("average --policy " + kFilm1 + " --policy " + kFilm2 + " --out " + (tmp / name).string());
+    EXPECT_EQ(r.rc, 1) << name;
+    EXPECT_EQ(r.err.rfind("gear: error: --out " + (tmp / name).string(), 0), 0u) << r.err;
+    EXPECT_FALSE(fs::exists((tmp / name).string() + ".json")) << name;
+  }
+  EXPECT_EQ(slurp(tmp / "notes.txt"), "mine");
+  EXPECT_TRUE(fs::is_symlink(tmp / "link.policy"));
+  EXPECT_TRUE(fs::is_fifo(tmp / "fifo"));
   EXPECT_EQ(slurp(copy), before);
 }
 

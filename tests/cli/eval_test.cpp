@@ -374,6 +374,19 @@ TEST_F(Eval, LabelsNameTheRowsOfPoliciesOfOneVariant) {
   EXPECT_EQ(bad.rc, 1);
   EXPECT_NE(bad.err.find("--label: give one per --policy"), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(tmp / "m"));
+  // a label is a Markdown cell: no '|', no control characters, not empty
+  for (const std::string& label : {std::string("'a|b'"), std::string("''"), std::string("'a\nb'")}) {
+    const GearRun cell = gear("eval --policy geometric --label " + label +
+                              " --scenario scenarios/smoke/hover.json --episodes 2 --out '" + (tmp / "m").string() + "'");
+    EXPECT_EQ(cell.rc, 2) << label;
+    EXPECT_NE(cell.err.find("--label"), std::string::npos) << cell.err;
+    EXPECT_FALSE(fs::exists(tmp / "m"));
+  }
+  // an empty --out is refused before the first episode
+  const GearRun empty_out = gear("eval --policy geometric --scenario scenarios/smoke/hover.json --out ''");
+  EXPECT_EQ(empty_out.rc, 2);
+  EXPECT_NE(empty_out.err.find("--out"), std::string::npos) << empty_out.err;
+  EXPECT_EQ(empty_out.out.find("env-steps/s"), std::string::npos) << empty_out.out;
 }
 
 TEST_F(Eval, CheckPassesOnTheCommittedBaselineAndFailsBelowIt) {

@@ -6,7 +6,13 @@
 // one is refused naming the file and key, with nothing written. Interruptions of a plain
 // run: SIGINT saves the policy and exits 1 naming the checkpoint; a run stopped before its
 // first checkpoint resumes by starting again; a crash between the two renames of the
-// checkpoint swap resumes from checkpoint.old.
+// checkpoint swap resumes from checkpoint.old. What --out and --resume refuse: a folder
+// holding other files, the working directory, a parent that is a file, a --config other
+// than the run's own or changed since its start, a run another gear train holds.
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <nlohmann/json.hpp>
 #include <vector>
@@ -354,6 +360,65 @@ TEST_F(TrainStages, InterruptedRunsResume) {
   ASSERT_EQ(more.rc, 0) << more.err;
   EXPECT_NE(more.err.find("resumed"), std::string::npos) << more.err;
   EXPECT_EQ(more.err.find("no checkpoint"), std::string::npos) << more.err;
+}
+
+
+TEST_F(TrainStages, RefusesAnOutOrAResumeThatWouldMixRuns) {
+  const fs::path cfg = kSrc + "/policies/configs/hover_smoke.json";
+  const auto one_line_error = [](const GearRun& g, const std::string& want) {
+    EXPECT_EQ(g.rc, 1) << want;
+    EXPECT_EQ(g.err.rfind("gear: error: ", 0), 0u) << g.err;
+    EXPECT_EQ(std::count(g.err.begin(), g.err.end(), '\n'), 1) << g.err;
+    EXPECT_NE(g.err.find(want), std::string::npos) << g.err;
+  };
+  // a folder with someone's files (here an evaluation report) is not a run folder
+  fs::create_directories(tmp / "report");
+  std::ofstream(tmp / "report" / "results.json") << "{}";
+  one_line_error(train(cfg, tmp / "report", "--steps 4096"), "is a non-empty folder that holds no training run");
+  EXPECT_EQ(slurp(tmp / "report" / "results.json"), "{}");
+  EXPECT_FALSE(fs::exists(tmp / "report" / "config.json"));
+  // the working directory (gear runs from the source root here), before anything is read
+  one_line_error(gear("train --variant mlp-backbone --config '" + cfg.string() + "' --steps 4096 --out ."),
+                 "--out is the working directory or a folder above it");
+  EXPECT_FALSE(fs::exists(kSrc + "/train_log.csv"));
+  // a parent that is a file: the house message, not the library's
+  std::ofstream(tmp / "afile") << "x";
+  one_line_error(train(cfg, tmp / "afile" / "run", "--steps 4096"), "afile is not a directory");
+
+  // --config on --resume: only the run's own file, unchanged
+  std::ofstream(tmp / "plain.json") << slurp(cfg);
+  const fs::path a = tmp / "a";
+  ASSERT_EQ(train(tmp / "plain.json", a, "--steps 8192").rc, 0);
+  std::ofstream(tmp / "other.json") << slurp(cfg);
+  one_line_error(gear("train --resume --config '" + (tmp / "other.json").string() + "' --out '" + a.string() + "'"),
+                 "a resumed run keeps its settings");
+  EXPECT_EQ(gear("train --resume --steps 12288 --config '" + (tmp / "plain.json").string() + "' --out '" +
+                 a.string() + "'").rc, 0);
+  json edited = json::parse(slurp(tmp / "plain.json"));
+  edited["ppo"]["gamma"] = 0.9;
+  std::ofstream(tmp / "plain.json") << edited.dump(2);
+  one_line_error(gear("train --resume --config '" + (tmp / "plain.json").string() + "' --out '" + a.string() + "'"),
+                 "changed since the run started");
+  // without --config: said, and the run goes on with what it recorded
+  const GearRun noted = gear("train --resume --steps 16384 --out '" + a.string() + "'");
+  EXPECT_EQ(noted.rc, 0) << noted.err;
+  EXPECT_NE(noted.err.find("gear: note: " + (tmp / "plain.json").string() + " changed since the run started"),
+            std::string::npos) << noted.err;
+  EXPECT_EQ(json::parse(slurp(a / "config.json")).at("train_config").at("ppo").at("gamma").at("hover"),
+            json::parse(slurp(cfg)).at("ppo").at("gamma"));  // 0.98, not the edit's 0.9
+
+  // a run another process holds: refused, its log untouched
+  const std::string log = slurp(a / "train_log.csv");
+  const int fd = ::open((a / ".gear-train.lock").c_str(), O_RDWR | O_CREAT, 0644);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  one_line_error(gear("train --resume --steps 20480 --out '" + a.string() + "'"), "another gear train is writing this run");
+  ::close(fd);
+  EXPECT_EQ(slurp(a / "train_log.csv"), log);
+  fs::copy_file(a / "policy", a / "interrupted.policy");  // as an earlier stop leaves it
+  EXPECT_EQ(gear("train --resume --steps 20480 --out '" + a.string() + "'").rc, 0);
+  EXPECT_FALSE(fs::exists(a / ".gear-train.lock"));  // released with the call
+  EXPECT_FALSE(fs::exists(a / "interrupted.policy"));  // the finished run has gone past it
 }
 
 }  // namespace

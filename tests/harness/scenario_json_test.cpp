@@ -108,6 +108,17 @@ TEST(ScenarioJson, MissingKeys) {
   expect_all(error_of(j), {"missing key 'physics.randomization.drag'"});
 }
 
+TEST(ScenarioJson, NamesAreSafeForReportsAndFileNames) {
+  for (const char* bad : {"a|b", "a\nb", "a/b", "a b"}) {
+    json j = shipped("scenarios/smoke/hover.json");
+    j["name"] = bad;
+    expect_all(error_of(j), {"bad.json", "name", "A-Z a-z 0-9 . _ + -"});
+  }
+  json j = shipped("scenarios/smoke/hover.json");
+  j["name"] = "robust-hover_mass_1.25+x";
+  EXPECT_NO_THROW(parse_scenario(j.dump(), "ok.json"));
+}
+
 TEST(ScenarioJson, WrongTypes) {
   json j = shipped("scenarios/smoke/hover.json");
   j["episodes"] = "many";
