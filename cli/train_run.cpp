@@ -850,15 +850,35 @@ bool train_run_finished(const std::string& dir) {
   return fs::exists(fs::path(dir) / "policy") && fs::exists(fs::path(dir) / "config.json");
 }
 
-void run_train(const TrainArgs& a) {
-  const fs::path out(a.out);
-  reports::check_out_path(a.out);
-  if (a.resume) {
+// the start's command line with --resume added continues the run: a --seed or --snapshots
+// equal to the run's is dropped here (a different one is refused)
+TrainArgs as_resumed(TrainArgs a, const json& record, const fs::path& config_path) {
+  const json& seed = record.contains("stages") ? record.at("seed") : record.at("train_config").value("seed", json());
+  if (a.seed >= 0) {
+    if (!seed.is_number_unsigned() || seed.get<std::uint64_t>() != static_cast<std::uint64_t>(a.seed))
+      throw std::runtime_error("--seed " + std::to_string(a.seed) + " differs from the run's " + seed.dump() + " (" +
+                               config_path.string() + ")");
+    a.seed = -1;
+  }
+  if (a.snapshots > 0) {
+    if (record.value("snapshots", 0) != a.snapshots)
+      throw std::runtime_error("--snapshots " + std::to_string(a.snapshots) + " differs from the run's " +
+                               std::to_string(record.value("snapshots", 0)) + " (" + config_path.string() + ")");
+    a.snapshots = 0;
+  }
+  return a;
+}
+
+void run_train(const TrainArgs& args) {
+  const fs::path out(args.out);
+  reports::check_out_path(args.out);
+  if (args.resume) {
     const fs::path config_path = out / "config.json";
     if (!fs::exists(config_path)) throw std::runtime_error(config_path.string() + ": no run to resume");
     const RunLock lock(out);
     json record = read_run_record(config_path);
-    check_resume_config(record, a, config_path);
+    check_resume_config(record, args, config_path);
+    const TrainArgs a = as_resumed(args, record, config_path);
     if (!record.contains("stages")) return run_single(a);
     // every stage's config before anything is written (run_stages reads them again)
     for (std::size_t i = 0; i < record["stages"].size(); ++i)
@@ -881,6 +901,7 @@ void run_train(const TrainArgs& a) {
     write_text(config_path, record.dump(2) + "\n");
     return run_stages(out, a.threads);
   }
+  const TrainArgs& a = args;
   check_out_dir_free(out);
   policies::TrainRecipe recipe = policies::load_train_recipe(a.config);
   const RunLock lock(out);

@@ -419,6 +419,16 @@ TEST_F(TrainStages, RefusesAnOutOrAResumeThatWouldMixRuns) {
   EXPECT_EQ(gear("train --resume --steps 20480 --out '" + a.string() + "'").rc, 0);
   EXPECT_FALSE(fs::exists(a / ".gear-train.lock"));  // released with the call
   EXPECT_FALSE(fs::exists(a / "interrupted.policy"));  // the finished run has gone past it
+  const auto seed = json::parse(slurp(a / "config.json")).at("train_config").at("seed").get<std::uint64_t>();
+  one_line_error(gear("train --resume --seed " + std::to_string(seed + 1) + " --out '" + a.string() + "'"),
+                 "differs from the run's");
+
+  // the start's command line with --resume added (README's form) continues a staged run
+  const fs::path staged = recipe(), b = tmp / "b";
+  ASSERT_EQ(train(staged, b, "--seed 3").rc, 0);
+  const GearRun again = train(staged, b, "--seed 3 --resume");
+  EXPECT_EQ(again.rc, 0) << again.err;
+  one_line_error(train(staged, b, "--seed 4 --resume"), "--seed 4 differs from the run's 3");
 }
 
 }  // namespace
