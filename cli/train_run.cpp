@@ -453,15 +453,13 @@ void run_single(const TrainArgs& a) {
   std::string variant = a.variant;
   std::unique_ptr<Trainer> trainer;
   if (a.resume) {
-    if (!a.tasks.empty() || a.seed >= 0) {
-      throw std::runtime_error("--tasks and --seed cannot change on --resume (" + (out / "config.json").string() +
-                               " decides)");
+    // (--seed and --snapshots were checked against the run's by as_resumed)
+    if (!a.tasks.empty()) {
+      throw std::runtime_error("--tasks cannot change on --resume (" + (out / "config.json").string() + " decides)");
     }
-    if (a.snapshots > 0) throw std::runtime_error("--snapshots cannot change on --resume (" + (out / "config.json").string() + " decides)");
     trainer = resume_run(out, a.steps, a.threads, variant);
   } else {
     if (variant.empty()) throw std::runtime_error("--variant is required");
-    check_out_dir_free(out);
     TrainConfig cfg = policies::load_train_config(a.config);
     if (a.seed >= 0) cfg.seed = static_cast<std::uint64_t>(a.seed);
     if (a.threads > 0) cfg.threads = a.threads;
@@ -679,7 +677,6 @@ void start_staged(const TrainArgs& a, policies::TrainRecipe recipe) {
   if (a.steps > 0) {
     throw std::runtime_error("--steps: " + a.config + " is a staged recipe; its stages[i].total_steps decide");
   }
-  check_out_dir_free(out);
   std::uint64_t seed = recipe.stages[0].config.seed;
   if (a.seed >= 0) {
     seed = static_cast<std::uint64_t>(a.seed);
@@ -884,8 +881,8 @@ void run_train(const TrainArgs& args) {
     for (std::size_t i = 0; i < record["stages"].size(); ++i)
       policies::train_config_from_json_text(record["stages"][i]["train_config"].dump(), config_path.string(),
                                             "stages[" + std::to_string(i) + "]");
-    if (!a.tasks.empty() || a.seed >= 0 || a.steps > 0 || a.snapshots > 0) {
-      throw std::runtime_error("--tasks, --seed, --steps and --snapshots cannot change on --resume of a staged run (" +
+    if (!a.tasks.empty() || a.steps > 0) {  // (--seed and --snapshots: as_resumed)
+      throw std::runtime_error("--tasks and --steps cannot change on --resume of a staged run (" +
                                config_path.string() + " decides)");
     }
     if (a.threads > 0 && a.threads != record.at("threads").get<int>()) {
