@@ -256,9 +256,11 @@ class StopSignals {
   struct sigaction old_int_ {}, old_term_ {};
 };
 
-// iterate to the end, checkpointing at segment starts; then the policy and its curves
-void train_to_end(Trainer& trainer, const fs::path& dir, const std::string& variant, const std::string& label,
-                  const Offset& off, const RowHook& hook) {
+// iterate to the end, checkpointing at segment starts; then the policy and its curves.
+// dir is where this trainer writes (a staged run's stage folder); run is the folder that
+// gear train --resume --out takes (the whole run)
+void train_to_end(Trainer& trainer, const fs::path& dir, const fs::path& run, const std::string& variant,
+                  const std::string& label, const Offset& off, const RowHook& hook) {
   const fs::path log_path = dir / "train_log.csv", ckpt = dir / "checkpoint";
   std::ofstream log(log_path, std::ios::app | std::ios::binary);
   if (!log) throw std::runtime_error("cannot append to " + log_path.string());
@@ -276,9 +278,10 @@ void train_to_end(Trainer& trainer, const fs::path& dir, const std::string& vari
       throw std::runtime_error(std::string(stop.signal() == SIGINT ? "SIGINT" : "SIGTERM") +
                                ": training stopped at iteration " + std::to_string(trainer.iteration()) +
                                "; its policy is in " + saved.string() + "; gear train --resume --out " +
-                               dir.string() + " continues from " +
+                               run.string() + " continues from " +
                                (at > 0 ? "the checkpoint at iteration " + std::to_string(at)
-                                       : "the start (no checkpoint yet)"));
+                                       : "the start (no checkpoint yet)") +
+                               (label.empty() ? "" : " of " + label.substr(0, label.find(':'))));
     }
     if (trainer.iteration() > 0 && trainer.at_segment_start()) trainer.save_checkpoint(ckpt.string());
     if (trainer.iterate()) {
@@ -477,7 +480,7 @@ void run_single(const TrainArgs& a) {
   snaps.start(trainer->steps());
   RowHook hook;
   if (snaps.on()) hook = [&](const Trainer& t, const TrainLogRow& r) { snaps.row(t, r, "train"); };
-  train_to_end(*trainer, out, variant, "", Offset{}, hook);
+  train_to_end(*trainer, out, out, variant, "", Offset{}, hook);
   const TrainLogRow& last = trainer->last_row();
   std::cout << "train: " << variant << " " << trainer->steps() << " steps in " << fmt_duration(last.wall_s)
             << ", last sps " << fmt_count(last.sps) << ", policy " << (out / "policy").string() << ", curves in "
@@ -648,7 +651,7 @@ void run_stages(const fs::path& out, long long threads_check) {
       if (!log) throw std::runtime_error("cannot write " + (out / "train_log.csv").string());
       if (snaps.on()) snaps.row(t, r, name);
     };
-    train_to_end(*trainer, sdir, variant, label, off, hook);
+    train_to_end(*trainer, sdir, out, variant, label, off, hook);
     log.close();
     combined = read_text(out / "train_log.csv");
     off = {off.iteration + trainer->iteration(), off.steps + trainer->steps(), off.wall_s + trainer->last_row().wall_s};

@@ -338,6 +338,17 @@ TEST_F(TrainStages, InterruptedRunsResume) {
   EXPECT_EQ(term.rc, 1) << term.err;
   EXPECT_NE(term.err.find("SIGTERM: training stopped at iteration"), std::string::npos) << term.err;
   EXPECT_TRUE(fs::exists(t / "interrupted.policy"));
+  // inside a staged run's stage: the command names the run folder, not the stage's
+  const fs::path s = tmp / "s";
+  const fs::path long_stage = recipe({{"stages", {{{"name", "base"}, {"total_steps", 40000000}}}}});
+  const GearRun staged = gear_with("timeout --preserve-status -s TERM 2 '" + kGear + "'",
+                                   "train --variant mlp-backbone --config '" + long_stage.string() +
+                                       "' --threads 1 --out '" + s.string() + "'");
+  EXPECT_EQ(staged.rc, 1) << staged.err;
+  EXPECT_NE(staged.err.find("gear train --resume --out " + s.string() + " continues from"), std::string::npos)
+      << staged.err;
+  EXPECT_NE(staged.err.find(" of stage 1/1 base"), std::string::npos) << staged.err;
+  EXPECT_TRUE(fs::exists(s / "stages/0-base/interrupted.policy"));
   // a corrupt config.json on --resume: refused, naming the file
   std::ofstream(t / "config.json") << "{\"variant\": ";
   const GearRun corrupt = gear("train --resume --out '" + t.string() + "'");
