@@ -24,6 +24,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// what every record gear average writes says in its "what" key (and how an OUT.json it may
+// replace is recognised)
+constexpr const char* kRecordWhat = "uniform weight average (gear average)";
+
 void run_average(const std::vector<std::string>& paths, const std::string& out) {
   if (paths.size() < 2) throw std::runtime_error("--policy: give at least two agent files to average");
   nlohmann::json inputs = nlohmann::json::array();
@@ -56,17 +60,14 @@ void run_average(const std::vector<std::string>& paths, const std::string& out) 
     if (fs::exists(rs) && (fs::is_symlink(rs) || !fs::is_regular_file(rs)))
       throw std::runtime_error("--out " + out + ": " + rec + " (its record) exists and is not a regular file");
     if (fs::exists(rs)) {
-      const std::string text = read_text(rec);  // (nesting checked first, as for every input)
-      const auto j = harness::json_input_error(text) ? nlohmann::json()
-                                                     : nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-      if (!j.is_object() || j.value("what", std::string()) != "uniform weight average (gear average)")
+      if (!harness::json_text_says(read_text(rec), "what", kRecordWhat))
         throw std::runtime_error("--out " + out + ": " + rec +
                                  " exists and is not a gear average record, refusing to replace it");
     }
   }
   const auto agent = policies::average_agents(paths);
   const std::string record_path = out + ".json", record_tmp = record_path + ".tmp";
-  write_text(record_tmp, nlohmann::json{{"what", "uniform weight average (gear average)"},
+  write_text(record_tmp, nlohmann::json{{"what", kRecordWhat},
                                         {"variant", agent->variant()},
                                         {"inputs", inputs},
                                         {"git_rev", git_rev()}}

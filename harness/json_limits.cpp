@@ -86,4 +86,11 @@ std::string json_excerpt(const nlohmann::json& v, std::size_t max_chars) {
   return s;
 }
 
+bool json_text_says(const std::string& text, const std::string& key, const std::string& value) {
+  // (nesting checked first: 200 KB of '[' would overflow the parser's stack)
+  if (json_input_error(text)) return false;
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  return j.is_object() && j.contains(key) && j[key] == value;
+}
+
 }  // namespace gear::harness

@@ -20,6 +20,11 @@ inline constexpr int kMaxJsonDepth = 64;
 // Text that is not valid JSON passes: the caller's parse reports it.
 std::optional<std::string> json_input_error(const std::string& text);
 
+// whether the text is a JSON object whose string `key` is `value` (how gear recognises a
+// file it wrote before replacing it: a report's marker, an average's record); false for
+// anything else, including text json_input_error refuses, never a throw
+bool json_text_says(const std::string& text, const std::string& key, const std::string& value);
+
 // at most about max_chars characters of the value, for error messages
 std::string json_excerpt(const nlohmann::json& v, std::size_t max_chars = 80);
 

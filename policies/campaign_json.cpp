@@ -57,8 +57,13 @@ void check_dirs(const Campaign& c, const std::string& file) {
   };
   const fs::path cwd = norm(fs::current_path(ec).string());
   const fs::path pol = norm(c.policies_dir), work = norm(c.work_dir);
-  for (const auto& [key, dir] : {std::pair<const char*, fs::path>{"policies_dir", pol}, {"work_dir", work}}) {
-    const std::string value = key == std::string("policies_dir") ? c.policies_dir : c.work_dir;
+  struct Dir {
+    const char* key;
+    const std::string& value;
+    fs::path path;
+  };
+  for (const Dir& d : {Dir{"policies_dir", c.policies_dir, pol}, Dir{"work_dir", c.work_dir, work}}) {
+    const auto& [key, value, dir] = d;
     if (within(cwd, dir)) fail(file, key, "\"" + value + "\" is the working directory or a folder above it");
     for (fs::path up = dir; !up.empty(); up = up.parent_path()) {
       if (fs::exists(up, ec)) {

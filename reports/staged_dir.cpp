@@ -128,11 +128,7 @@ void check_replaceable(const std::string& dir, const std::string& marker, const 
   std::ifstream in(p / marker, std::ios::binary);
   std::ostringstream text;
   text << in.rdbuf();
-  // (nesting checked first: a marker of 200 KB of '[' would overflow the parser's stack)
-  const nlohmann::json j = harness::json_input_error(text.str())
-                               ? nlohmann::json()
-                               : nlohmann::json::parse(text.str(), nullptr, /*allow_exceptions=*/false);
-  if (!j.is_object() || j.value("format", nlohmann::json()) != format)
+  if (!harness::json_text_says(text.str(), "format", format))
     throw std::runtime_error(shown_path(dir) + ": --out holds a " + marker + " that does not say \"format\": \"" + format +
                              "\" (not " + what + "; refusing to replace it)");
 }

@@ -1,5 +1,5 @@
 // Tests of harness/json_limits.cpp: the depth bound on raw text (brackets in strings do not
-// count) and short excerpts of any value.
+// count), short excerpts of any value, and json_text_says recognising gear's own files.
 #include "harness/json_limits.h"
 
 #include <gtest/gtest.h>
@@ -45,6 +45,18 @@ TEST(JsonLimits, ExcerptsStayShort) {
   EXPECT_EQ(s.size(), 83u);
   EXPECT_EQ(s.substr(80), "...");
   EXPECT_EQ(json_excerpt(3.5), "3.5");
+}
+
+
+TEST(JsonLimits, TextSaysOnlyWhatAnObjectsStringKeySays) {
+  EXPECT_TRUE(json_text_says(R"({"format": "gear-results", "n": 1})", "format", "gear-results"));
+  EXPECT_FALSE(json_text_says(R"({"format": "gear-render"})", "format", "gear-results"));
+  EXPECT_FALSE(json_text_says(R"({"format": ["gear-results"]})", "format", "gear-results"));
+  EXPECT_FALSE(json_text_says(R"({"other": "gear-results"})", "format", "gear-results"));
+  EXPECT_FALSE(json_text_says(R"(["format", "gear-results"])", "format", "gear-results"));
+  EXPECT_FALSE(json_text_says(R"({"format": "gear-results")", "format", "gear-results"));  // cut off
+  EXPECT_FALSE(json_text_says(R"({"format": "x", "format": "gear-results"})", "format", "gear-results"));
+  EXPECT_FALSE(json_text_says(std::string(200000, '['), "format", "gear-results"));  // no stack overflow
 }
 
 }  // namespace
