@@ -258,13 +258,14 @@ class StopSignals {
 
 // iterate to the end, checkpointing at segment starts; then the policy and its curves.
 // dir is where this trainer writes (a staged run's stage folder); run is the folder that
-// gear train --resume --out takes (the whole run)
+// gear train --resume --out takes (the whole run); stage names the stage ("stage 1/2 base"),
+// empty for a plain run
 void train_to_end(Trainer& trainer, const fs::path& dir, const fs::path& run, const std::string& variant,
-                  const std::string& label, const Offset& off, const RowHook& hook) {
+                  const std::string& stage, const Offset& off, const RowHook& hook) {
   const fs::path log_path = dir / "train_log.csv", ckpt = dir / "checkpoint";
   std::ofstream log(log_path, std::ios::app | std::ios::binary);
   if (!log) throw std::runtime_error("cannot append to " + log_path.string());
-  Progress progress(trainer, label);
+  Progress progress(trainer, stage.empty() ? "" : stage + ": ");
   const auto session_start = std::chrono::steady_clock::now();
   const std::int64_t session_steps0 = trainer.steps();
   const StopSignals stop;
@@ -281,7 +282,7 @@ void train_to_end(Trainer& trainer, const fs::path& dir, const fs::path& run, co
                                run.string() + " continues from " +
                                (at > 0 ? "the checkpoint at iteration " + std::to_string(at)
                                        : "the start (no checkpoint yet)") +
-                               (label.empty() ? "" : " of " + label.substr(0, label.find(':'))));
+                               (stage.empty() ? "" : " of " + stage));
     }
     if (trainer.iteration() > 0 && trainer.at_segment_start()) trainer.save_checkpoint(ckpt.string());
     if (trainer.iterate()) {
@@ -610,7 +611,7 @@ void run_stages(const fs::path& out, long long threads_check) {
     const json& s = stages[i];
     const std::string name = s.at("name").get<std::string>();
     const fs::path sdir = out / s.at("dir").get<std::string>();
-    const std::string label = "stage " + std::to_string(i + 1) + "/" + std::to_string(n) + " " + name + ": ";
+    const std::string stage = "stage " + std::to_string(i + 1) + "/" + std::to_string(n) + " " + name;
     if (train_run_finished(sdir.string())) {
       Offset end;
       combined += offset_log(sdir / "train_log.csv", off, end);
@@ -633,7 +634,7 @@ void run_stages(const fs::path& out, long long threads_check) {
       const std::string init = i == 0 ? "" : (out / stages[i - 1].at("dir").get<std::string>() / "policy").string();
       trainer = start_run(variant, cfg, init, record.at("config_file").get<std::string>(), sdir,
                           json{{"stage", {{"index", i}, {"name", name}, {"of", out.string()}}}});
-      std::cerr << "train: " << label << "started" << (init.empty() ? "" : " from " + init) << "\n";
+      std::cerr << "train: " << stage << ": started" << (init.empty() ? "" : " from " + init) << "\n";
     }
     // the stage's start in the whole run, for people reading config.json
     record["stages"][i]["start"] = {{"iteration", off.iteration}, {"steps", off.steps}, {"wall_s", off.wall_s}};
@@ -651,7 +652,7 @@ void run_stages(const fs::path& out, long long threads_check) {
       if (!log) throw std::runtime_error("cannot write " + (out / "train_log.csv").string());
       if (snaps.on()) snaps.row(t, r, name);
     };
-    train_to_end(*trainer, sdir, out, variant, label, off, hook);
+    train_to_end(*trainer, sdir, out, variant, stage, off, hook);
     log.close();
     combined = read_text(out / "train_log.csv");
     off = {off.iteration + trainer->iteration(), off.steps + trainer->steps(), off.wall_s + trainer->last_row().wall_s};

@@ -47,7 +47,6 @@ TEST(JsonLimits, ExcerptsStayShort) {
   EXPECT_EQ(json_excerpt(3.5), "3.5");
 }
 
-
 TEST(JsonLimits, TextSaysOnlyWhatAnObjectsStringKeySays) {
   EXPECT_TRUE(json_text_says(R"({"format": "gear-results", "n": 1})", "format", "gear-results"));
   EXPECT_FALSE(json_text_says(R"({"format": "gear-render"})", "format", "gear-results"));
