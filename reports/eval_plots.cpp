@@ -300,10 +300,11 @@ const Factor kFactors[] = {
      [](const EpisodeResult& e) { return e.conditions.bias_omega_rad_s; }},
 };
 
-// success rate (Wilson 95 % bars) against value, one curve per policy; false: nothing drawn
-bool sr_curves(plot::Axes& ax, const EvalReport& r, int scenario, EpisodeValue value, double lo,
-               double hi, double min_ratio = 1) {
-  bool any = false;
+// success rate (Wilson 95 % bars) against value, one curve per policy; returns the number
+// of curves drawn (0: nothing to plot)
+int sr_curves(plot::Axes& ax, const EvalReport& r, int scenario, EpisodeValue value, double lo,
+              double hi, double min_ratio = 1) {
+  int curves = 0;
   for (std::size_t pi = 0; pi < r.policies.size(); ++pi)
     for (const auto& run : r.policies[pi].runs) {
       if (run.scenario != scenario || run.episodes.empty() || !varies(run, value)) continue;
@@ -320,41 +321,54 @@ bool sr_curves(plot::Axes& ax, const EvalReport& r, int scenario, EpisodeValue v
         ci_lo.push_back(100 * ci.lo);
         ci_hi.push_back(100 * ci.hi);
       }
-      const plot::Color c = plot::palette(static_cast<int>(pi));
-      ax.line(x, y, {c, 2});
-      ax.errorbar(x, y, ci_lo, ci_hi, {c, 2, plot::LineStyle::solid, plot::Marker::circle, 4},
-                  r.policies[pi].label);
-      any = true;
+      const plot::Style style = plot::curve_style(static_cast<int>(pi));
+      ax.line(x, y, style);
+      ax.errorbar(x, y, ci_lo, ci_hi, style, r.policies[pi].label);
+      ++curves;
     }
-  return any;
+  return curves;
+}
+
+// more curves than fit a corner of the axes (a campaign's 20-odd policies): the legend goes
+// beside the axes and the figure grows to hold it
+constexpr int kLegendInsideMax = 8;
+void draw_sr_figure(const plot::Axes& axes, int curves, const std::string& path) {
+  plot::Axes ax = axes;
+  int width = 900, height = 520;
+  if (curves > kLegendInsideMax) {
+    ax.legend(plot::Corner::outside_right);
+    width = 1200;
+    height = std::max(height, plot::legend_height(curves + 1) + 100);  // + the span's entry
+  }
+  cv::Mat img = plot::figure(width, height);
+  ax.draw(img, cv::Rect(0, 0, width, height));
+  plot::save_png(img, path);
 }
 
 // one figure per condition that varies within the scenario (mass, wind, delay, ...)
 void sr_vs_factor_figure(const EvalReport& r, int scenario, const Factor& f, const std::string& path) {
   const ScenarioRecord& sc = r.scenarios[scenario];
   plot::Axes ax;
-  if (!sr_curves(ax, r, scenario, f.value, 1e300, -1e300, f.min_ratio)) return;
+  const int curves = sr_curves(ax, r, scenario, f.value, 1e300, -1e300, f.min_ratio);
+  if (curves == 0) return;
   ax.ylim(-3, 103);
   ax.title(sc.name + ": success rate vs " + f.slug + " (95 % Wilson intervals)");
   ax.xlabel(f.axis);
   ax.ylabel("success rate (%)");
-  cv::Mat img = plot::figure(900, 520);
-  ax.draw(img, cv::Rect(0, 0, 900, 520));
-  plot::save_png(img, path);
+  draw_sr_figure(ax, curves, path);
 }
 
 void sr_vs_cmd_figure(const EvalReport& r, int scenario, const std::string& path) {
   const ScenarioRecord& sc = r.scenarios[scenario];
   plot::Axes ax;
   ax.span_x(sc.train.lo, sc.train.hi, {120, 200, 120}, 0.3, "training range (ID)");
-  if (!sr_curves(ax, r, scenario, command_of, sc.cmd.lo, sc.cmd.hi)) return;
+  const int curves = sr_curves(ax, r, scenario, command_of, sc.cmd.lo, sc.cmd.hi);
+  if (curves == 0) return;
   ax.ylim(-3, 103);
   ax.title(sc.name + ": success rate vs command (95 % Wilson intervals)");
   ax.xlabel(cmd_axis(sc.task));
   ax.ylabel("success rate (%)");
-  cv::Mat img = plot::figure(900, 520);
-  ax.draw(img, cv::Rect(0, 0, 900, 520));
-  plot::save_png(img, path);
+  draw_sr_figure(ax, curves, path);
 }
 
 }  // namespace

@@ -147,6 +147,15 @@ Color palette(int i) {
   return kTab10[((i % 10) + 10) % 10];
 }
 
+Style curve_style(int i, int thickness) {
+  static const LineStyle kLines[] = {LineStyle::solid, LineStyle::dashed, LineStyle::dotted};
+  static const Marker kMarkers[] = {Marker::circle, Marker::square, Marker::cross};
+  const int cycle = ((i / 10) % 3 + 3) % 3;
+  return {palette(i), thickness, kLines[cycle], kMarkers[cycle], 4};
+}
+
+int legend_height(int n) { return 8 + 20 * n; }
+
 void Axes::line(std::vector<double> x, std::vector<double> y, Style style, std::string label) {
   items_.push_back({Kind::line, std::move(x), std::move(y), {}, {}, style, 1, std::move(label)});
 }
@@ -203,11 +212,21 @@ void Axes::draw(cv::Mat& img, cv::Rect area) const {
   if (xlim_) x0 = (*xlim_)[0], x1 = (*xlim_)[1];
   if (ylim_) y0 = (*ylim_)[0], y1 = (*ylim_)[1];
 
+  // --- legend entries and box size (the layout needs them for outside_right) ---
+  std::vector<const Item*> entries;
+  for (const auto& it : items_)
+    if (!it.label.empty()) entries.push_back(&it);
+  int tw = 0;
+  for (const auto* e : entries) tw = std::max(tw, text_size(e->label, kTickScale).width);
+  const int row = 20, sample = 30;  // legend_height() is 8 + row · n
+  const cv::Size box(sample + 18 + tw, legend_height(static_cast<int>(entries.size())));
+  const bool outside = legend_ == Corner::outside_right && !entries.empty();
+
   // --- layout: title on top, y ticks + label left, x ticks + label below ---
   const int top = title_.empty() ? 10 : 34;
   const int left = 62 + (ylabel_.empty() ? 0 : 24);
   const int bottom = 30 + (xlabel_.empty() ? 0 : 24);
-  const int right = 14;
+  const int right = 14 + (outside ? box.width + 4 : 0);
   cv::Rect pr(area.x + left, area.y + top, area.width - left - right, area.height - top - bottom);
   if (pr.width < 20 || pr.height < 20) throw std::invalid_argument("plot: area too small");
 
@@ -328,15 +347,9 @@ void Axes::draw(cv::Mat& img, cv::Rect area) const {
   }
 
   // --- legend ---
-  std::vector<const Item*> entries;
-  for (const auto& it : items_)
-    if (!it.label.empty()) entries.push_back(&it);
   if (legend_ == Corner::none || entries.empty()) return;
-  int tw = 0;
-  for (const auto* e : entries) tw = std::max(tw, text_size(e->label, kTickScale).width);
-  const int row = 20, sample = 30;
-  const cv::Size box(sample + 18 + tw, 8 + row * static_cast<int>(entries.size()));
   auto origin = [&](Corner c) {
+    if (c == Corner::outside_right) return cv::Point(pr.br().x + 10, pr.y);
     const bool is_right = c == Corner::top_right || c == Corner::bottom_right;
     const bool is_top = c == Corner::top_right || c == Corner::top_left;
     return cv::Point(is_right ? pr.br().x - box.width - 8 : pr.x + 8,
@@ -358,7 +371,9 @@ void Axes::draw(cv::Mat& img, cv::Rect area) const {
   }
   const cv::Point o = origin(corner);
   const cv::Rect lr(o, box);
-  if ((lr & cv::Rect(0, 0, img.cols, img.rows)) != lr) return;  // does not fit
+  // a box that does not fit the figure is left out (outside_right: the caller sizes the
+  // figure for its entries, see legend_height)
+  if ((lr & cv::Rect(0, 0, img.cols, img.rows)) != lr) return;
   {
     cv::Mat roi = img(lr);
     cv::Mat white(roi.size(), roi.type(), cv::Scalar(255, 255, 255));

@@ -14,12 +14,15 @@ namespace gear::reports::plot {
 using Color = cv::Scalar;  // BGR
 // the tab10 palette, cycled
 Color palette(int i);
+// height in pixels of a legend box of n entries (to size a figure for Corner::outside_right)
+int legend_height(int n);
 inline const Color kBlack{0, 0, 0}, kGray{128, 128, 128}, kLightGray{225, 225, 225};
 
 enum class LineStyle { solid, dashed, dotted };
 enum class Marker { none, circle, cross, square };
-// best: the corner whose legend box covers the fewest data points
-enum class Corner { top_right, top_left, bottom_right, bottom_left, best, none };
+// best: the corner whose legend box covers the fewest data points; outside_right: beside
+// the axes, which give up the legend's width (for many entries: it hides no data)
+enum class Corner { top_right, top_left, bottom_right, bottom_left, best, outside_right, none };
 
 struct Style {
   Color color = kBlack;
@@ -28,6 +31,9 @@ struct Style {
   Marker marker = Marker::none;
   int marker_size = 4;  // px (radius / half-width)
 };
+// the i-th of many curves: palette(i), with the line (solid, dashed, dotted) and marker
+// (circle, square, cross) changing with each cycle of ten, so curves 0 and 10 differ
+Style curve_style(int i, int thickness = 2);
 
 class Axes {
  public:

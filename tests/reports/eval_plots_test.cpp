@@ -41,6 +41,31 @@ TEST(EvalPlots, WritesTheFigures) {
   fs::remove_all(dir);
 }
 
+// a campaign's 20-odd policies: the success-rate figure grows to hold its legend beside
+// the axes (a corner box of 20 entries would not fit and was left out)
+TEST(EvalPlots, ManyPoliciesGetALegendBesideTheAxes) {
+  const fs::path dir = fs::temp_directory_path() / ("gear_eval_plots_many_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  EvalReport r = testing::synthetic_report(true);
+  const PolicyRecord gear = r.policies[1];
+  for (int i = 0; i < 20; ++i) {
+    PolicyRecord p = gear;
+    p.label = "emlp-multihead-film seed " + std::to_string(i + 2);
+    r.policies.push_back(p);
+  }
+  write_eval_plots(r, dir.string());
+  const cv::Mat many = cv::imread((dir / "sr_vs_cmd_smoke-flip.png").string());
+  ASSERT_FALSE(many.empty());
+  EXPECT_EQ(many.cols, 1200);
+  EXPECT_GE(many.rows, 8 + 20 * 23);  // 22 policies and the training-range entry
+  write_eval_plots(testing::synthetic_report(true), dir.string());
+  const cv::Mat two = cv::imread((dir / "sr_vs_cmd_smoke-flip.png").string());
+  EXPECT_EQ(two.cols, 900);  // two policies: the legend stays in a corner, as before
+  EXPECT_EQ(two.rows, 520);
+  fs::remove_all(dir);
+}
+
 TEST(EvalPlots, FileSlug) {
   EXPECT_EQ(file_slug("classical control"), "classical-control");
   EXPECT_EQ(file_slug("../Paper/Hover.json"), "---paper-hover-json");

@@ -87,6 +87,37 @@ TEST(Plot, EqualAspectKeepsCirclesRound) {
   EXPECT_NEAR(double(box.width) / box.height, 1.0, 0.05);
 }
 
+// many entries: beside the axes, every entry drawn (none dropped for want of room), the
+// plot area narrower by the box and no legend pixel inside it
+TEST(Plot, LegendOutsideRightHoldsManyEntries) {
+  const int n = 25, width = 1200, height = legend_height(n) + 100;
+  cv::Mat img = figure(width, height);
+  Axes ax;
+  for (int i = 0; i < n; ++i)
+    ax.line({0, 1}, {0.02 * i, 0.02 * i}, curve_style(i), "policy " + std::to_string(i));
+  ax.xlim(0, 1);
+  ax.ylim(0, 1);
+  ax.legend(Corner::outside_right);
+  ax.draw(img, cv::Rect(0, 0, width, height));
+  // the legend's text is black; find the columns that hold it, right of the plot area
+  int first_black_col = width;
+  for (int x = 0; x < width; ++x)
+    if (count_colour(img, cv::Rect(x, 40, 1, height - 140), kBlack, 60) > 3 && x > width / 2) {
+      first_black_col = x;
+      break;
+    }
+  EXPECT_GT(first_black_col, width - 300);  // beside the axes, not over them
+  // the last entry (row n - 1) is drawn: its sample line in curve_style(24)'s colour
+  const int last_row_y = 34 + 4 + 20 * (n - 1) + 10;
+  EXPECT_GT(count_colour(img, cv::Rect(first_black_col - 60, last_row_y - 6, 60, 12),
+                         curve_style(n - 1).color, 30),
+            5);
+  // curves 0 and 10 share a colour but not a line style
+  EXPECT_EQ(curve_style(0).color, curve_style(10).color);
+  EXPECT_NE(curve_style(0).line, curve_style(10).line);
+  EXPECT_NE(curve_style(0).marker, curve_style(10).marker);
+}
+
 TEST(Plot, UnwritablePathThrows) {
   EXPECT_THROW(save_png(figure(10, 10), "/nonexistent-dir/x.png"), std::runtime_error);
 }
