@@ -220,7 +220,10 @@ void Axes::draw(cv::Mat& img, cv::Rect area) const {
   for (const auto* e : entries) tw = std::max(tw, text_size(e->label, kTickScale).width);
   const int row = 20, sample = 30;  // legend_height() is 8 + row · n
   const cv::Size box(sample + 18 + tw, legend_height(static_cast<int>(entries.size())));
-  const bool outside = legend_ == Corner::outside_right && !entries.empty();
+  // beside the axes only while the box takes at most a third of the width (very long
+  // labels fall back to the best corner, or to no legend, rather than squeezing the plot)
+  const bool outside =
+      legend_ == Corner::outside_right && !entries.empty() && box.width <= area.width / 3;
 
   // --- layout: title on top, y ticks + label left, x ticks + label below ---
   const int top = title_.empty() ? 10 : 34;
@@ -355,7 +358,7 @@ void Axes::draw(cv::Mat& img, cv::Rect area) const {
     return cv::Point(is_right ? pr.br().x - box.width - 8 : pr.x + 8,
                      is_top ? pr.y + 8 : pr.br().y - box.height - 8);
   };
-  Corner corner = legend_;
+  Corner corner = legend_ == Corner::outside_right && !outside ? Corner::best : legend_;
   if (corner == Corner::best) {
     // count the data points each candidate box would hide; first minimum wins
     std::size_t best_hidden = std::numeric_limits<std::size_t>::max();

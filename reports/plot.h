@@ -21,7 +21,8 @@ inline const Color kBlack{0, 0, 0}, kGray{128, 128, 128}, kLightGray{225, 225, 2
 enum class LineStyle { solid, dashed, dotted };
 enum class Marker { none, circle, cross, square };
 // best: the corner whose legend box covers the fewest data points; outside_right: beside
-// the axes, which give up the legend's width (for many entries: it hides no data)
+// the axes, which give up the legend's width (for many entries: it hides no data); a box
+// wider than a third of the area falls back to best
 enum class Corner { top_right, top_left, bottom_right, bottom_left, best, outside_right, none };
 
 struct Style {

@@ -118,6 +118,20 @@ TEST(Plot, LegendOutsideRightHoldsManyEntries) {
   EXPECT_NE(curve_style(0).marker, curve_style(10).marker);
 }
 
+// a label too long to sit beside the axes: the plot keeps its width (no throw for an area
+// squeezed below 20 px) and the legend falls back to a corner
+TEST(Plot, OverlongLegendFallsBackToACorner) {
+  cv::Mat img = figure(600, 300);
+  Axes ax;
+  const Color red{0, 0, 255};
+  ax.line({0, 1}, {0, 1}, {red, 2}, std::string(300, 'x'));
+  ax.xlim(0, 1);
+  ax.ylim(0, 1);
+  ax.legend(Corner::outside_right);
+  EXPECT_NO_THROW(ax.draw(img, cv::Rect(0, 0, 600, 300)));
+  EXPECT_GT(count_colour(img, cv::Rect(450, 20, 130, 60), red), 20);  // the line reaches the top right
+}
+
 TEST(Plot, UnwritablePathThrows) {
   EXPECT_THROW(save_png(figure(10, 10), "/nonexistent-dir/x.png"), std::runtime_error);
 }
