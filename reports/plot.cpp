@@ -154,7 +154,8 @@ Style curve_style(int i, int thickness) {
   return {palette(i), thickness, kLines[cycle], kMarkers[cycle], 4};
 }
 
-int legend_height(int n) { return 8 + 20 * n; }
+constexpr int kLegendRow = 20;  // px per legend entry
+int legend_height(int n) { return 8 + kLegendRow * n; }
 
 void Axes::line(std::vector<double> x, std::vector<double> y, Style style, std::string label) {
   items_.push_back({Kind::line, std::move(x), std::move(y), {}, {}, style, 1, std::move(label)});
@@ -218,7 +219,7 @@ void Axes::draw(cv::Mat& img, cv::Rect area) const {
     if (!it.label.empty()) entries.push_back(&it);
   int tw = 0;
   for (const auto* e : entries) tw = std::max(tw, text_size(e->label, kTickScale).width);
-  const int row = 20, sample = 30;  // legend_height() is 8 + row · n
+  const int row = kLegendRow, sample = 30;
   const cv::Size box(sample + 18 + tw, legend_height(static_cast<int>(entries.size())));
   // beside the axes only while the box takes at most a third of the width (very long
   // labels fall back to the best corner, or to no legend, rather than squeezing the plot)

@@ -87,8 +87,8 @@ TEST(Plot, EqualAspectKeepsCirclesRound) {
   EXPECT_NEAR(double(box.width) / box.height, 1.0, 0.05);
 }
 
-// many entries: beside the axes, every entry drawn (none dropped for want of room), the
-// plot area narrower by the box and no legend pixel inside it
+// many entries: beside the axes (the legend's black text starts in the right 300 px),
+// every entry drawn (none dropped for want of room)
 TEST(Plot, LegendOutsideRightHoldsManyEntries) {
   const int n = 25, width = 1200, height = legend_height(n) + 100;
   cv::Mat img = figure(width, height);
@@ -99,10 +99,11 @@ TEST(Plot, LegendOutsideRightHoldsManyEntries) {
   ax.ylim(0, 1);
   ax.legend(Corner::outside_right);
   ax.draw(img, cv::Rect(0, 0, width, height));
-  // the legend's text is black; find the columns that hold it, right of the plot area
+  // the legend's text is black; the first column right of the middle that holds it (the
+  // tick labels are on the left)
   int first_black_col = width;
-  for (int x = 0; x < width; ++x)
-    if (count_colour(img, cv::Rect(x, 40, 1, height - 140), kBlack, 60) > 3 && x > width / 2) {
+  for (int x = width / 2; x < width; ++x)
+    if (count_colour(img, cv::Rect(x, 40, 1, height - 140), kBlack, 60) > 3) {
       first_black_col = x;
       break;
     }
