@@ -34,26 +34,45 @@ float unit_scale(const Eigen::Vector3d& inertia_kgm2) {
 }
 
 // torque-free body-rate update J w' = exp(-dt [w']x) J w (Euler-Poincaré, Lie-group form):
-// with Bullet's exponential-map rotation R' = R exp(dt [w']x) it keeps R J w constant
+// with Bullet's exponential-map rotation R' = R exp(dt [w']x) it keeps R J w constant.
+// Rotating L by -|w| dt about w / |w| (Rodrigues) is written with the even functions of
+// theta = |w| dt, sinc(theta) and (1 - cos theta) / theta^2, so no square root, division or
+// sin/cos is needed: both are Taylor series in a = theta^2, whose first left-out term is
+// below 1e-18 for theta <= kSeriesMaxTheta (double rounding is 1.1e-16). Above it (a body
+// spinning at over 200 rad/s, 1 ms substeps) the closed form is used.
+constexpr double kSeriesMaxTheta = 0.2;
+
+// L rotated by -theta about w, theta = |w| dt
+Eigen::Vector3d rotate_back(const Eigen::Vector3d& L, const Eigen::Vector3d& w, double dt) {
+  const double a = w.squaredNorm() * dt * dt;
+  double sinc, versin;  // sin(theta) / theta and (1 - cos theta) / theta^2
+  if (a <= kSeriesMaxTheta * kSeriesMaxTheta) {
+    // Horner in a with the coefficients (-1)^k / (2k+1)! and (-1)^k / (2k+2)!
+    sinc = 1 + a * (-1.0 / 6 + a * (1.0 / 120 + a * (-1.0 / 5040 + a * (1.0 / 362880 +
+                                                                      a * (-1.0 / 39916800)))));
+    versin = 0.5 + a * (-1.0 / 24 + a * (1.0 / 720 + a * (-1.0 / 40320 + a * (1.0 / 3628800 +
+                                                                           a * (-1.0 / 479001600)))));
+  } else {
+    const double theta = std::sqrt(a);
+    if (!std::isfinite(theta)) return L;  // a NaN or infinite rate: left for the status check
+    sinc = std::sin(theta) / theta;
+    versin = (1 - std::cos(theta)) / a;
+  }
+  return L * (1 - a * versin) - w.cross(L) * (dt * sinc) + w * (w.dot(L) * dt * dt * versin);
+}
+
 void conserving_gyroscopic_step(btRigidBody& body, double dt) {
   const btMatrix3x3& R = body.getCenterOfMassTransform().getBasis();
   const btVector3 inv_j = body.getInvInertiaDiagLocal();
   const btVector3 wb_f = R.transpose() * body.getAngularVelocity();
   const Eigen::Vector3d inv_J(inv_j.x(), inv_j.y(), inv_j.z());
   const Eigen::Vector3d w0(wb_f.x(), wb_f.y(), wb_f.z());
+  if (w0.squaredNorm() == 0) return;  // nothing turns
   const Eigen::Vector3d L = w0.cwiseQuotient(inv_J);
   Eigen::Vector3d w = w0;
   // contraction factor ~ dt |w| (0.02 at 20 rad/s): the third iterate is within ~1e-7 of
   // the fixed point relative to the step's rate change
-  for (int it = 0; it < 3; ++it) {
-    const double n = w.norm();
-    if (!(n * dt > 0.0)) break;
-    // Rodrigues: rotate L by -n dt about w / n
-    const Eigen::Vector3d k = w / n;
-    const double c = std::cos(n * dt), s = -std::sin(n * dt);
-    const Eigen::Vector3d L1 = L * c + k.cross(L) * s + k * (k.dot(L) * (1 - c));
-    w = inv_J.cwiseProduct(L1);
-  }
+  for (int it = 0; it < 3; ++it) w = inv_J.cwiseProduct(rotate_back(L, w, dt));
   const Eigen::Vector3d dw = w - w0;
   const btVector3 dw_w = R * btVector3(static_cast<btScalar>(dw.x()),
                                        static_cast<btScalar>(dw.y()),

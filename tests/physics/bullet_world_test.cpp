@@ -21,12 +21,12 @@ Body get(const BulletWorld& w, int b) {
   return s;
 }
 
-// world-frame angular momentum R J ω_b over 1 s at 10 rad/s about a non-principal axis
-double max_momentum_drift(Gyroscopic mode, const Eigen::Vector3d& axis) {
+// world-frame angular momentum R J ω_b over 1 s at `rate` about a non-principal axis
+double max_momentum_drift(Gyroscopic mode, const Eigen::Vector3d& axis, double rate = 10.0) {
   BulletWorld world(kG, mode);
   const int b = world.add_body(kMass, kJ);
   const Eigen::Quaterniond q0(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, -2, 0.5).normalized()));
-  const Eigen::Vector3d w0 = axis.normalized() * 10.0;
+  const Eigen::Vector3d w0 = axis.normalized() * rate;
   world.set_state(b, Eigen::Vector3d(0, 0, 100), Eigen::Vector3d::Zero(), q0, w0);
   const Eigen::Vector3d L0 = q0 * kJ.cwiseProduct(w0);
   double worst = 0;
@@ -45,6 +45,17 @@ TEST(BulletWorld, TorqueFreeBodyConservesWorldAngularMomentum) {
     EXPECT_LT(max_momentum_drift(Gyroscopic::momentum_conserving, axis), 1e-3)
         << axis.transpose();
   }
+}
+
+// the rate update's rotation is a Taylor series up to |ω| dt = 0.2 and the closed form
+// above. At 150 rad/s (series, near its bound) and 300 rad/s (closed form) the drift is
+// the three-iteration scheme's own, growing with |ω| dt: 1.25e-3 and 9.2e-3, the same with
+// the closed form at every rate; a wrong sign or coefficient in either branch gives O(1).
+TEST(BulletWorld, FastSpinDriftIsTheSchemesOwnOnBothSidesOfTheSeriesBound) {
+  EXPECT_LT(max_momentum_drift(Gyroscopic::momentum_conserving, Eigen::Vector3d(1, 2, 3), 150.0),
+            2e-3);
+  EXPECT_LT(max_momentum_drift(Gyroscopic::momentum_conserving, Eigen::Vector3d(1, 2, 3), 300.0),
+            1.5e-2);
 }
 
 // ω̇_b = -J⁻¹ (ω × Jω) by central differences: the gyroscopic term is really applied (in
