@@ -206,6 +206,11 @@ Table1 make_table1(const std::vector<SeedRun>& runs, const std::vector<std::stri
     }
     vs.rows = metrics::aggregate_seeds(per_seed);
     vs.mean_success = metrics::mean_ci(means);
+    if (per_seed.size() >= 3) {
+      Rng rng(kIqmSeed);
+      vs.iqm_success = metrics::success_rate_iqm(per_seed, Split::all, rng, kIqmReps);
+      vs.has_iqm = true;
+    }
     auto clip = [](MeanCI& m, double lo, double hi) {
       m.lo = std::clamp(m.lo, lo, hi);
       m.hi = std::clamp(m.hi, lo, hi);
@@ -280,6 +285,22 @@ std::string table1_markdown(const Table1& t, const PaperTable* paper, const std:
     out << "\n";
     paper_row(out, paper, v);
   }
+  out << "\n## Interquartile mean across seeds and tasks\n\n"
+         "Variants with at least 3 seeds: the success rates (split all) of every (seed, task) pair together, "
+         "the middle half averaged (IQM, Agarwal et al. 2021, as rliable), with the 95 % percentile interval of a "
+         "stratified bootstrap (seeds resampled within each task, "
+      << kIqmReps << " replicates, bootstrap seed " << kIqmSeed
+      << "). Less swayed than the mean by one seed that fails a task.\n\n"
+         "| variant | seeds | IQM SR | mean SR |\n|---|---:|---:|---:|\n";
+  int n_iqm = 0;
+  for (const VariantSeeds& v : t.variants) {
+    if (!v.has_iqm) continue;
+    ++n_iqm;
+    out << "| " << v.variant << " | " << v.seeds.size() << " | " << pct(v.iqm_success.iqm) << " ["
+        << pct(v.iqm_success.lo) << ", " << pct(v.iqm_success.hi) << "] | " << pct_ci(v.mean_success) << " |\n";
+  }
+  if (n_iqm == 0) out << "| (no variant has 3 seeds yet) | | | |\n";
+
   out << "\n## Findings: the paper's ablation claims against our numbers\n\n"
          "A claim \"A > B\" is *supported* when A's 95 % interval across seeds lies wholly above B's, "
          "*contradicted* when wholly below, and *cannot tell* when the intervals overlap.\n\n"

@@ -3,6 +3,11 @@
 // (metrics/seed_aggregate.h), the paper's row beside each, the per-seed rows, and the
 // findings: each of the paper's ablation claims judged by our intervals.
 //
+// Where a variant has at least 3 seeds, also the interquartile mean of its success rates
+// over (seed, task) with a 95 % stratified-bootstrap interval (SPEC §8, rliable):
+// kIqmReps replicates from a fixed seed per variant, so a variant's interval does not
+// depend on the other variants of the table.
+//
 // Verdicts (a claim "A > B"): supported when A's interval lies wholly above B's,
 // contradicted when wholly below, "cannot tell" when they overlap, "not enough seeds" when
 // either side has fewer than two seeds (no interval). Intervals are across training seeds
@@ -31,8 +36,13 @@ struct VariantSeeds {
   std::vector<std::uint64_t> seeds;
   std::vector<metrics::SeedAggregate> rows;  // per (task, split), across seeds
   metrics::MeanCI mean_success;              // per seed: the mean of the tasks' "all" SR
+  bool has_iqm = false;                      // >= 3 seeds
+  metrics::IqmCI iqm_success;                // "all" SR over (seed, task), when has_iqm
   const metrics::SeedAggregate* find(harness::Task t, metrics::Split s) const;
 };
+
+constexpr int kIqmReps = 50000;
+constexpr std::uint64_t kIqmSeed = 20211229;  // the bootstrap's RNG seed, every variant
 
 enum class Verdict { supported, contradicted, cannot_tell, not_enough_seeds, missing };
 const char* to_string(Verdict v);

@@ -17,9 +17,17 @@ json ci(const metrics::MeanCI& m) { return {{"n", m.n}, {"mean", m.mean}, {"lo",
 std::string table1_json(const Table1& t, const PaperTable* paper) {
   json j;
   j["interval"] = "95 % Student-t across training seeds";
+  j["iqm_interval"] = "95 % stratified-bootstrap percentile interval, seeds resampled within each task";
   j["variants"] = json::array();
   for (const VariantSeeds& v : t.variants) {
     json jv = {{"variant", v.variant}, {"seeds", v.seeds}, {"mean_success_rate", ci(v.mean_success)}};
+    // null below 3 seeds
+    jv["iqm_success_rate"] = v.has_iqm ? json{{"iqm", v.iqm_success.iqm},
+                                              {"lo", v.iqm_success.lo},
+                                              {"hi", v.iqm_success.hi},
+                                              {"reps", v.iqm_success.reps},
+                                              {"bootstrap_seed", kIqmSeed}}
+                                       : json(nullptr);
     jv["rows"] = json::array();
     for (const metrics::SeedAggregate& a : v.rows) {
       jv["rows"].push_back({{"task", std::string(harness::to_string(a.task))},

@@ -1,6 +1,7 @@
 // Tests of reports/table1_seeds(.cpp, _json.cpp, table1_chart.cpp): grouping by variant
 // with across-seed intervals, the verdict rule (supported / contradicted / cannot tell /
-// not enough seeds / not trained), and what table1.md, table1.json and the chart hold.
+// not enough seeds / not trained), the IQM from 3 seeds up, and what table1.md, table1.json
+// and the chart hold.
 #include "reports/table1_seeds.h"
 
 #include <gtest/gtest.h>
@@ -51,6 +52,53 @@ TEST(Table1Seeds, GroupsByVariantWithIntervalsAcrossSeeds) {
   ASSERT_NE(roll, nullptr);
   EXPECT_NEAR(roll->scd.mean, 0.1, 1e-12);
   EXPECT_EQ(t.variants[1].mean_success.n, 1);
+}
+
+// IQM over (seed, task) from 3 seeds up: one seed that fails one task moves the mean, not
+// the IQM; the interval repeats and does not depend on the table's other variants
+TEST(Table1Seeds, InterquartileMeanFromThreeSeedsUp) {
+  SeedRun failing = run("a", 3, 0.9);
+  for (auto& m : failing.metrics)
+    if (m.task == Task::hover) m.success_rate = 0.0, m.successes = 0;
+  const std::vector<SeedRun> a = {run("a", 1, 0.9), run("a", 2, 0.9), failing};
+  std::vector<SeedRun> all = a;
+  for (const auto& r : {run("b", 1, 0.5), run("b", 2, 0.6), run("b", 3, 0.7), run("c", 1, 0.5), run("c", 2, 0.6)})
+    all.push_back(r);
+  const Table1 t = make_table1(all, {"a", "b", "c"});
+  ASSERT_EQ(t.variants.size(), 3u);
+  const VariantSeeds& va = t.variants[0];
+  ASSERT_TRUE(va.has_iqm);
+  EXPECT_NEAR(va.mean_success.mean, (0.9 * 11 + 0.0) / 12, 1e-12);
+  // 12 scores: 0 x 3 (hover of seed 3), 0.9 x 9; the 3 lowest and 3 highest dropped: 0.9,
+  // and no replicate holds more than 3 zeros (hover has 3 draws), so the interval is 0.9 too
+  EXPECT_NEAR(va.iqm_success.iqm, 0.9, 1e-12);
+  EXPECT_NEAR(va.iqm_success.lo, 0.9, 1e-12);
+  EXPECT_NEAR(va.iqm_success.hi, 0.9, 1e-12);
+  EXPECT_EQ(va.iqm_success.reps, kIqmReps);
+  // b: seeds at 0.5 / 0.6 / 0.7 on every task: IQM 0.6, replicates range over [0.5, 0.7]
+  const VariantSeeds& vb = t.variants[1];
+  ASSERT_TRUE(vb.has_iqm);
+  EXPECT_NEAR(vb.iqm_success.iqm, 0.6, 1e-12);
+  EXPECT_GE(vb.iqm_success.lo, 0.5 - 1e-12);
+  EXPECT_LT(vb.iqm_success.lo, 0.6);
+  EXPECT_GT(vb.iqm_success.hi, 0.6);
+  EXPECT_LE(vb.iqm_success.hi, 0.7 + 1e-12);
+  EXPECT_FALSE(t.variants[2].has_iqm);  // two seeds
+  const Table1 alone = make_table1({all[3], all[4], all[5]}, {"b"});
+  EXPECT_EQ(alone.variants[0].iqm_success.lo, vb.iqm_success.lo);
+  EXPECT_EQ(alone.variants[0].iqm_success.hi, vb.iqm_success.hi);
+
+  const std::string md = table1_markdown(t, nullptr, "");
+  const auto at = md.find("## Interquartile mean across seeds and tasks");
+  ASSERT_NE(at, std::string::npos) << md;
+  const std::string section = md.substr(at, md.find("## Findings") - at);
+  EXPECT_NE(section.find("| a | 3 | 90.00 [90.00, 90.00] | 82.50 ["), std::string::npos) << section;
+  EXPECT_NE(section.find("| b | 3 | 60.00 ["), std::string::npos) << section;
+  EXPECT_EQ(section.find("| c |"), std::string::npos) << section;  // two seeds: no IQM row
+  const auto j = nlohmann::json::parse(table1_json(t, nullptr));
+  EXPECT_NEAR(j["variants"][1]["iqm_success_rate"]["iqm"].get<double>(), 0.6, 1e-12);
+  EXPECT_EQ(j["variants"][1]["iqm_success_rate"]["bootstrap_seed"].get<std::uint64_t>(), kIqmSeed);
+  EXPECT_TRUE(j["variants"][2]["iqm_success_rate"].is_null());
 }
 
 TEST(Table1Seeds, VerdictsFollowTheIntervals) {
