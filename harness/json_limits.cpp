@@ -48,7 +48,9 @@ std::optional<std::string> duplicate_key(const std::string& text) {
     return ev == json::parse_event_t::key || ev == json::parse_event_t::object_start ||
            ev == json::parse_event_t::array_start;
   };
-  (void)json::parse(text, cb, /*allow_exceptions=*/false);
+  // the value is not wanted (the callback keeps nothing); GCC warns on a (void) cast of a
+  // warn_unused_result result, not on a named unused one
+  [[maybe_unused]] const json ignored = json::parse(text, cb, /*allow_exceptions=*/false);
   return found;
 }
 
