@@ -209,7 +209,6 @@ Table1 make_table1(const std::vector<SeedRun>& runs, const std::vector<std::stri
     if (per_seed.size() >= 3) {
       Rng rng(kIqmSeed);
       vs.iqm_success = metrics::success_rate_iqm(per_seed, Split::all, rng, kIqmReps);
-      vs.has_iqm = true;
     }
     auto clip = [](MeanCI& m, double lo, double hi) {
       m.lo = std::clamp(m.lo, lo, hi);
@@ -294,7 +293,7 @@ std::string table1_markdown(const Table1& t, const PaperTable* paper, const std:
          "| variant | seeds | IQM SR | mean SR |\n|---|---:|---:|---:|\n";
   int n_iqm = 0;
   for (const VariantSeeds& v : t.variants) {
-    if (!v.has_iqm) continue;
+    if (!v.has_iqm()) continue;
     ++n_iqm;
     out << "| " << v.variant << " | " << v.seeds.size() << " | " << pct(v.iqm_success.iqm) << " ["
         << pct(v.iqm_success.lo) << ", " << pct(v.iqm_success.hi) << "] | " << pct_ci(v.mean_success) << " |\n";

@@ -36,8 +36,8 @@ struct VariantSeeds {
   std::vector<std::uint64_t> seeds;
   std::vector<metrics::SeedAggregate> rows;  // per (task, split), across seeds
   metrics::MeanCI mean_success;              // per seed: the mean of the tasks' "all" SR
-  bool has_iqm = false;                      // >= 3 seeds
-  metrics::IqmCI iqm_success;                // "all" SR over (seed, task), when has_iqm
+  metrics::IqmCI iqm_success;                // "all" SR over (seed, task), when has_iqm()
+  bool has_iqm() const { return iqm_success.reps > 0; }  // made from >= 3 seeds
   const metrics::SeedAggregate* find(harness::Task t, metrics::Split s) const;
 };
 

@@ -22,7 +22,7 @@ std::string table1_json(const Table1& t, const PaperTable* paper) {
   for (const VariantSeeds& v : t.variants) {
     json jv = {{"variant", v.variant}, {"seeds", v.seeds}, {"mean_success_rate", ci(v.mean_success)}};
     // null below 3 seeds
-    jv["iqm_success_rate"] = v.has_iqm ? json{{"iqm", v.iqm_success.iqm},
+    jv["iqm_success_rate"] = v.has_iqm() ? json{{"iqm", v.iqm_success.iqm},
                                               {"lo", v.iqm_success.lo},
                                               {"hi", v.iqm_success.hi},
                                               {"reps", v.iqm_success.reps},

@@ -67,7 +67,7 @@ TEST(Table1Seeds, InterquartileMeanFromThreeSeedsUp) {
   const Table1 t = make_table1(all, {"a", "b", "c"});
   ASSERT_EQ(t.variants.size(), 3u);
   const VariantSeeds& va = t.variants[0];
-  ASSERT_TRUE(va.has_iqm);
+  ASSERT_TRUE(va.has_iqm());
   EXPECT_NEAR(va.mean_success.mean, (0.9 * 11 + 0.0) / 12, 1e-12);
   // 12 scores: 0 x 3 (hover of seed 3), 0.9 x 9; the 3 lowest and 3 highest dropped: 0.9,
   // and no replicate holds more than 3 zeros (hover has 3 draws), so the interval is 0.9 too
@@ -77,13 +77,13 @@ TEST(Table1Seeds, InterquartileMeanFromThreeSeedsUp) {
   EXPECT_EQ(va.iqm_success.reps, kIqmReps);
   // b: seeds at 0.5 / 0.6 / 0.7 on every task: IQM 0.6, replicates range over [0.5, 0.7]
   const VariantSeeds& vb = t.variants[1];
-  ASSERT_TRUE(vb.has_iqm);
+  ASSERT_TRUE(vb.has_iqm());
   EXPECT_NEAR(vb.iqm_success.iqm, 0.6, 1e-12);
   EXPECT_GE(vb.iqm_success.lo, 0.5 - 1e-12);
   EXPECT_LT(vb.iqm_success.lo, 0.6);
   EXPECT_GT(vb.iqm_success.hi, 0.6);
   EXPECT_LE(vb.iqm_success.hi, 0.7 + 1e-12);
-  EXPECT_FALSE(t.variants[2].has_iqm);  // two seeds
+  EXPECT_FALSE(t.variants[2].has_iqm());  // two seeds
   const Table1 alone = make_table1({all[3], all[4], all[5]}, {"b"});
   EXPECT_EQ(alone.variants[0].iqm_success.lo, vb.iqm_success.lo);
   EXPECT_EQ(alone.variants[0].iqm_success.hi, vb.iqm_success.hi);
