@@ -102,7 +102,8 @@ void add_train(CLI::App& app) {
   auto args = std::make_shared<TrainArgs>();
   auto* cmd = app.add_subcommand("train", "PPO training of one variant into --out DIR");
   cmd->add_option("--variant", args->variant, "variant name (gear variants)");
-  cmd->add_option("--tasks", args->tasks, "comma-separated subset of hover,flip,roll,rotate (default: all)");
+  cmd->add_option("--tasks", args->tasks, "comma-separated subset of hover,flip,roll,rotate (default: all)")
+      ->check(kNonEmpty);
   cmd->add_option("--steps", args->steps, "total env steps (overrides total_steps)")->check(CLI::Range(1LL, 1000000000000LL));
   cmd->add_option("--seed", args->seed, "run seed in [0, 9.2e18] (overrides seed)")->check(CLI::Range(0.0, 9.2e18));
   cmd->add_option("--config", args->config, "training config JSON")->capture_default_str();

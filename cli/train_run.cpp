@@ -204,6 +204,13 @@ std::unique_ptr<Trainer> resume_run(const fs::path& dir, long long steps, int th
   }
   if (steps > 0) cfg.total_steps = steps;
   Trainer::recover_checkpoint(ckpt.string());
+  if (fs::exists(ckpt) && !fs::exists(ckpt / "trainer.json")) {
+    // checkpoints are moved in whole (tmp + rename): one without its counters was damaged
+    // afterwards, and starting again would throw the run's work away
+    throw std::runtime_error((ckpt / "trainer.json").string() +
+                             ": missing from the checkpoint (incomplete); restore it, or remove " + ckpt.string() +
+                             " to train the run again from its start");
+  }
   if (!fs::exists(ckpt / "trainer.json")) {
     // stopped before its first checkpoint: nothing to continue, so the run starts again
     // from its recorded config (the same seed and budget give the same run)
@@ -361,6 +368,32 @@ class Snapshots {
   std::int64_t total_, last_ = 0;
 };
 
+// K snapshots at k/K of a run of these stages must land on K different log rows (a
+// snapshot is taken at a row): more would write the same policy under several names
+void check_snapshot_count(int count, const std::vector<const TrainConfig*>& stages, const std::string& option) {
+  if (count <= 0) return;
+  std::vector<std::int64_t> rows;  // whole-run steps of every row the run writes
+  std::int64_t offset = 0, total = 0;
+  for (const TrainConfig* c : stages) {
+    const std::int64_t per = c->steps_per_iteration(), n = (c->total_steps + per - 1) / per;
+    for (std::int64_t it = 1; it <= n; ++it)
+      if (it % c->log_every == 0 || it == n) rows.push_back(offset + it * per);
+    offset += n * per;
+    total += c->total_steps;
+  }
+  std::size_t r = 0, last_row = rows.size();
+  for (int k = 1; k <= count; ++k) {
+    const std::int64_t at = (total * k + count - 1) / count;
+    while (r < rows.size() && rows[r] < at) ++r;
+    if (r == last_row) {
+      throw std::runtime_error(option + " " + std::to_string(count) + ": the run writes " +
+                               std::to_string(rows.size()) + " log rows (iterations / log_every), too few for " +
+                               std::to_string(count) + " different snapshots");
+    }
+    last_row = r;
+  }
+}
+
 constexpr const char* kLockName = ".gear-train.lock";
 
 // a new run goes into a new or empty folder (a report or anyone's files beside a run would
@@ -470,6 +503,7 @@ void run_single(const TrainArgs& a) {
     if (a.steps > 0) cfg.total_steps = a.steps;
     if (!a.tasks.empty()) policies::restrict_tasks(cfg, policies::parse_task_list(a.tasks));
     policies::validate(cfg);
+    check_snapshot_count(a.snapshots, {&cfg}, "--snapshots");
     trainer = start_run(variant, cfg, a.init, a.config, out,
                         a.snapshots > 0 ? json{{"snapshots", a.snapshots}, {"snapshot_total_steps", cfg.total_steps}}
                                         : json::object());
@@ -703,6 +737,9 @@ void start_staged(const TrainArgs& a, policies::TrainRecipe recipe) {
     snapshots = recipe.select.snapshots;
     select = select_record(recipe, a.config);
   }
+  std::vector<const TrainConfig*> stage_configs;
+  for (const policies::TrainStage& st : recipe.stages) stage_configs.push_back(&st.config);
+  check_snapshot_count(snapshots, stage_configs, recipe.select.on ? a.config + ": select.snapshots" : "--snapshots");
 
   json record;
   record["variant"] = a.variant;

@@ -120,6 +120,7 @@ std::vector<harness::Task> parse_task_list(const std::string& csv) {
   std::vector<harness::Task> out;
   std::stringstream ss(csv);
   std::string name;
+  if (!csv.empty() && csv.back() == ',') throw TrainConfigError("--tasks: an empty task name in \"" + csv + "\"");
   while (std::getline(ss, name, ',')) {
     if (name.empty()) throw TrainConfigError("--tasks: an empty task name in \"" + csv + "\"");
     try {

@@ -2,6 +2,8 @@
 // normaliser, Adam state); dir/trainer.json holds the counters, learning rate, value
 // statistics, the row in progress and the log so far. Doubles round-trip exactly through
 // nlohmann's shortest representation; NaN is written as null.
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -102,6 +104,37 @@ std::string first_difference(const json& a, const json& b, const std::string& pa
   return a == b ? "" : (path.empty() ? "<root>" : path);
 }
 
+// reads of the checkpoint's fields: a wrong type or a value outside what a run writes
+// names the key (the run is left untouched: resume throws before anything is written)
+[[noreturn]] void bad(const std::string& key, const std::string& why) { throw std::runtime_error(key + ": " + why); }
+
+const json& field(const json& o, const std::string& key, const std::string& path) {
+  if (!o.is_object()) bad(path.empty() ? "<root>" : path, "expected an object");
+  const std::string name = path.empty() ? key : path + "." + key;
+  if (!o.contains(key)) bad(name, "missing");
+  return o.at(key);
+}
+
+std::int64_t int_field(const json& o, const std::string& key, const std::string& path = "") {
+  const json& v = field(o, key, path);
+  if (!v.is_number_integer()) bad(path.empty() ? key : path + "." + key, "expected an integer, found " + v.dump());
+  return v.get<std::int64_t>();
+}
+
+double real_field(const json& o, const std::string& key, const std::string& path = "") {
+  const json& v = field(o, key, path);
+  if (!v.is_number()) bad(path.empty() ? key : path + "." + key, "expected a number, found " + v.dump());
+  return v.get<double>();
+}
+
+void only_keys(const json& o, std::initializer_list<const char*> keys, const std::string& path) {
+  for (auto it = o.begin(); it != o.end(); ++it) {
+    bool known = false;
+    for (const char* k : keys) known = known || it.key() == k;
+    if (!known) bad(path.empty() ? it.key() : path + "." + it.key(), "unknown key");
+  }
+}
+
 }  // namespace
 
 void Trainer::save_checkpoint(const std::string& dir) const {
@@ -172,45 +205,99 @@ std::unique_ptr<Trainer> Trainer::resume(const TrainConfig& config, const std::s
     if (!diff.empty()) {
       throw std::runtime_error("config." + diff + " differs from the run being resumed");
     }
+    only_keys(j, {"format", "config", "iteration", "steps", "lr", "wall_s", "curriculum", "value_stats", "accum", "log"}, "");
+    // the counters a run writes: steps = iteration x steps_per_iteration, at most the
+    // iterations of the checkpoint's own budget, a segment start
+    const std::int64_t per = config.steps_per_iteration();
+    const std::int64_t budget = int_field(field(j, "config", ""), "total_steps", "config");
+    const std::int64_t iteration = int_field(j, "iteration");
+    if (iteration < 0 || iteration > (budget + per - 1) / per)
+      bad("iteration", std::to_string(iteration) + " is outside 0 … " + std::to_string((budget + per - 1) / per) +
+                           " (the iterations of config.total_steps " + std::to_string(budget) + ")");
+    if (iteration % config.checkpoint_every != 0) {
+      bad("iteration", std::to_string(iteration) + " is not a segment start (checkpoint_every " +
+                           std::to_string(config.checkpoint_every) + ")");
+    }
+    const std::int64_t steps = int_field(j, "steps");
+    if (steps != iteration * per)
+      bad("steps", std::to_string(steps) + " is not iteration " + std::to_string(iteration) + " x " +
+                       std::to_string(per) + " steps per iteration");
+    const double lr = real_field(j, "lr"), wall_s = real_field(j, "wall_s"), curriculum = real_field(j, "curriculum");
+    if (!std::isfinite(lr) || lr < 0) bad("lr", "must be a finite number >= 0, found " + std::to_string(lr));
+    if (!std::isfinite(wall_s) || wall_s < 0) bad("wall_s", "must be a finite number >= 0, found " + std::to_string(wall_s));
+    const double c_lo = std::min(config.curriculum.start, config.curriculum.end);
+    const double c_hi = std::max(config.curriculum.start, config.curriculum.end);
+    if (!(curriculum >= c_lo - 1e-12 && curriculum <= c_hi + 1e-12))
+      bad("curriculum", std::to_string(curriculum) + " is outside the config's curriculum start … end");
+
     auto t = std::unique_ptr<Trainer>(new Trainer(config, load_agent((fs::path(dir) / "agent").string())));
-    t->iteration_ = j.at("iteration").get<std::int64_t>();
-    t->steps_ = j.at("steps").get<std::int64_t>();
-    t->lr_ = j.at("lr").get<double>();
-    t->wall_s_ = t->wall_base_s_ = j.at("wall_s").get<double>();
-    t->curriculum_ = j.at("curriculum").get<double>();
-    if (t->iteration_ % config.checkpoint_every != 0) {
-      throw std::runtime_error("iteration: " + std::to_string(t->iteration_) +
-                               " is not a segment start (checkpoint_every " +
-                               std::to_string(config.checkpoint_every) + ")");
-    }
-    const json& stats = j.at("value_stats");
-    if (!stats.is_array() || stats.size() != t->value_stats_.size()) throw std::runtime_error("value_stats: wrong size");
+    t->iteration_ = iteration;
+    t->steps_ = steps;
+    t->lr_ = lr;
+    t->wall_s_ = t->wall_base_s_ = wall_s;
+    t->curriculum_ = curriculum;
+    const json& stats = field(j, "value_stats", "");
+    if (!stats.is_array() || stats.size() != t->value_stats_.size()) bad("value_stats", "wrong size");
     for (std::size_t k = 0; k < t->value_stats_.size(); ++k) {
-      t->value_stats_[k] = RunningMeanStd{stats[k].at(0).get<double>(), stats[k].at(1).get<double>(),
-                                          stats[k].at(2).get<double>()};
+      const std::string at = "value_stats[" + std::to_string(k) + "]";
+      if (!stats[k].is_array() || stats[k].size() != 3) bad(at, "expected [mean, var, count]");
+      for (const json& x : stats[k])
+        if (!x.is_number() || !std::isfinite(x.get<double>())) bad(at, "expected finite numbers, found " + stats[k].dump());
+      t->value_stats_[k] = RunningMeanStd{stats[k][0].get<double>(), stats[k][1].get<double>(), stats[k][2].get<double>()};
+      if (t->value_stats_[k].var < 0 || t->value_stats_[k].count < 0) bad(at, "negative var or count");
     }
-    const json& a = j.at("accum");
+    const json& a = field(j, "accum", "");
+    only_keys(a, {"iterations", "steps", "minibatches", "rollout_s", "update_s", "cpu_s", "policy", "value",
+                  "entropy", "kl", "clip_frac", "grad_norm", "action_std", "guide", "episodes", "ret",
+                  "success", "length", "error"}, "accum");
     Accum& acc = *t->accum_;
-    acc.iterations = a.at("iterations").get<std::int64_t>();
-    acc.steps = a.at("steps").get<std::int64_t>();
-    acc.minibatches = a.at("minibatches").get<std::int64_t>();
-    acc.rollout_s = a.at("rollout_s").get<double>();
-    acc.update_s = a.at("update_s").get<double>();
-    acc.cpu_s = a.at("cpu_s").get<double>();
-    acc.policy = a.at("policy").get<double>();
-    acc.value = a.at("value").get<double>();
-    acc.entropy = a.at("entropy").get<double>();
-    acc.kl = a.at("kl").get<double>();
-    acc.clip_frac = a.at("clip_frac").get<double>();
-    acc.grad_norm = a.at("grad_norm").get<double>();
-    acc.action_std = a.at("action_std").get<double>();
-    acc.guide = a.contains("guide") ? a.at("guide").get<double>() : 0.0;
-    arr(a.at("episodes"), acc.episodes);
-    arr(a.at("ret"), acc.ret);
-    arr(a.at("success"), acc.success);
-    arr(a.at("length"), acc.length);
-    arr(a.at("error"), acc.error);
-    for (const json& r : j.at("log")) t->log_.push_back(row_from_json(r));
+    acc.iterations = int_field(a, "iterations", "accum");
+    acc.steps = int_field(a, "steps", "accum");
+    acc.minibatches = int_field(a, "minibatches", "accum");
+    if (acc.iterations < 0 || acc.iterations > iteration || acc.steps != acc.iterations * per || acc.minibatches < 0)
+      bad("accum", "iterations / steps / minibatches are not those of a row in progress");
+    acc.rollout_s = real_field(a, "rollout_s", "accum");
+    acc.update_s = real_field(a, "update_s", "accum");
+    acc.cpu_s = real_field(a, "cpu_s", "accum");
+    acc.policy = real_field(a, "policy", "accum");
+    acc.value = real_field(a, "value", "accum");
+    acc.entropy = real_field(a, "entropy", "accum");
+    acc.kl = real_field(a, "kl", "accum");
+    acc.clip_frac = real_field(a, "clip_frac", "accum");
+    acc.grad_norm = real_field(a, "grad_norm", "accum");
+    acc.action_std = real_field(a, "action_std", "accum");
+    acc.guide = a.contains("guide") ? real_field(a, "guide", "accum") : 0.0;
+    const auto per_task = [&](const char* k, auto& dst) {
+      const json& v = field(a, k, "accum");
+      try {
+        arr(v, dst);
+      } catch (const std::exception& e) {
+        bad(std::string("accum.") + k, e.what());
+      }
+    };
+    per_task("episodes", acc.episodes);
+    per_task("ret", acc.ret);
+    per_task("success", acc.success);
+    per_task("length", acc.length);
+    per_task("error", acc.error);
+    // the log so far: rows of increasing iterations up to the checkpoint's, steps as above
+    const json& log = field(j, "log", "");
+    if (!log.is_array()) bad("log", "expected an array of rows");
+    std::int64_t last = 0;
+    for (std::size_t i = 0; i < log.size(); ++i) {
+      const std::string at = "log[" + std::to_string(i) + "]";
+      TrainLogRow r;
+      try {
+        r = row_from_json(log[i]);
+      } catch (const json::exception& e) {
+        bad(at, e.what());
+      }
+      if (r.iteration <= last || r.iteration > iteration || r.steps != r.iteration * per)
+        bad(at, "iteration " + std::to_string(r.iteration) + " / steps " + std::to_string(r.steps) +
+                    " do not follow the row before (iteration " + std::to_string(last) + ") up to the checkpoint's");
+      last = r.iteration;
+      t->log_.push_back(r);
+    }
     return t;
   } catch (const json::exception& e) {
     throw std::runtime_error(file + ": " + e.what());

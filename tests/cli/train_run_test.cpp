@@ -371,6 +371,17 @@ TEST_F(TrainStages, InterruptedRunsResume) {
   ASSERT_EQ(more.rc, 0) << more.err;
   EXPECT_NE(more.err.find("resumed"), std::string::npos) << more.err;
   EXPECT_EQ(more.err.find("no checkpoint"), std::string::npos) << more.err;
+  // a checkpoint without its trainer.json (damaged): refused, the run left as it is, not
+  // started again from scratch
+  const std::string policy = slurp(b / "policy"), log = slurp(b / "train_log.csv");
+  ASSERT_TRUE(fs::remove(b / "checkpoint" / "trainer.json"));
+  const GearRun damaged = gear("train --resume --steps 32768 --out '" + b.string() + "'");
+  EXPECT_EQ(damaged.rc, 1);
+  EXPECT_EQ(damaged.err, "gear: error: " + (b / "checkpoint" / "trainer.json").string() +
+                             ": missing from the checkpoint (incomplete); restore it, or remove " +
+                             (b / "checkpoint").string() + " to train the run again from its start\n");
+  EXPECT_TRUE(slurp(b / "policy") == policy);
+  EXPECT_TRUE(slurp(b / "train_log.csv") == log);
 }
 
 
@@ -440,6 +451,14 @@ TEST_F(TrainStages, RefusesAnOutOrAResumeThatWouldMixRuns) {
   const GearRun again = train(staged, b, "--seed 3 --resume");
   EXPECT_EQ(again.rc, 0) << again.err;
   one_line_error(train(staged, b, "--seed 4 --resume"), "--seed 4 differs from the run's 3");
+
+  // more snapshots than the run writes log rows: refused before anything is written
+  // (2 iterations of 4096 steps; a snapshot per row at most)
+  one_line_error(train(cfg, tmp / "snap", "--steps 8192 --snapshots 3"),
+                 "--snapshots 3: the run writes 2 log rows (iterations / log_every), too few for 3 different snapshots");
+  EXPECT_FALSE(fs::exists(tmp / "snap"));
+  EXPECT_EQ(train(cfg, tmp / "snap", "--steps 8192 --snapshots 2").rc, 0);
+  EXPECT_TRUE(fs::exists(tmp / "snap" / "snapshots" / "snap2.policy"));
 }
 
 }  // namespace

@@ -199,6 +199,9 @@ TEST(TrainConfig, TaskRestriction) {
   EXPECT_EQ(c.tasks.weight[3], 0.0);
   EXPECT_THROW(parse_task_list("hover,loop"), TrainConfigError);
   EXPECT_THROW(parse_task_list(""), TrainConfigError);
+  EXPECT_THROW(parse_task_list("hover,"), TrainConfigError);  // a trailing comma is an empty name
+  EXPECT_THROW(parse_task_list(",hover"), TrainConfigError);
+  EXPECT_THROW(parse_task_list("hover,,roll"), TrainConfigError);
   TrainConfig d;
   d.tasks.weight = {0, 1, 1, 1};
   EXPECT_THROW(restrict_tasks(d, {harness::Task::hover}), TrainConfigError);

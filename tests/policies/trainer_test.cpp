@@ -1,7 +1,8 @@
 // Tests of policies/trainer: a short hover training run whose return rises (the tiny
 // policies/configs/hover_smoke.json), determinism for a seed and thread count, a
 // different seed giving different rows, and resume from a checkpoint reproducing the
-// uninterrupted run's rows exactly (all columns but the timing ones).
+// uninterrupted run's rows exactly (all columns but the timing ones); a damaged checkpoint
+// refused naming its key.
 #include "policies/trainer.h"
 
 #include <gtest/gtest.h>
@@ -9,7 +10,9 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -174,6 +177,62 @@ TEST(Trainer, ResumeGivesTheUninterruptedRows) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("ppo.epochs"), std::string::npos) << e.what();
   }
+  std::filesystem::remove_all(dir);
+}
+
+// a checkpoint whose counters no run writes (edited, or damaged) is refused before
+// training, naming trainer.json and the key; the good one resumes
+TEST(Trainer, ResumeRefusesACheckpointNoRunWritesNamingTheKey) {
+  using nlohmann::json;
+  const TrainConfig c = tiny_config();
+  const std::string dir = std::string(GEAR_BINARY_DIR) + "/trainer_test_bad_ckpt";
+  std::filesystem::remove_all(dir);
+  auto t = fresh(c);
+  for (int i = 0; i < 4; ++i) t->iterate();
+  t->save_checkpoint(dir);
+  const std::string file = dir + "/trainer.json";
+  const json good = [&] {
+    std::ifstream in(file);
+    return json::parse(in);
+  }();
+  ASSERT_EQ(Trainer::resume(c, dir)->iteration(), 4);
+  const auto refused = [&](const std::string& key, const json& value, const std::string& want) {
+    json bad = good;
+    json* at = &bad;
+    std::string rest = key;
+    for (std::size_t dot; (dot = rest.find('.')) != std::string::npos; rest = rest.substr(dot + 1))
+      at = &(*at)[rest.substr(0, dot)];
+    if (value.is_null()) at->erase(rest);
+    else (*at)[rest] = value;
+    std::ofstream(file) << bad.dump();
+    try {
+      Trainer::resume(c, dir);
+      ADD_FAILURE() << key << " = " << value.dump() << " was accepted";
+    } catch (const std::runtime_error& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.rfind(file + ": " + want, 0), 0u) << key << ": " << m;
+    }
+  };
+  const std::int64_t per = c.steps_per_iteration();
+  refused("steps", -5, "steps: -5 is not iteration 4");
+  refused("steps", 3 * per, "steps: ");
+  refused("steps", 1e18, "steps: expected an integer, found 1e+18");
+  refused("iteration", 2, "steps: ");  // a segment start, but not the steps' iteration
+  refused("iteration", 1000000000000000LL, "iteration: 1000000000000000 is outside 0 … 6");
+  refused("iteration", 3, "iteration: 3 is not a segment start");
+  refused("lr", -1, "lr: must be a finite number >= 0");
+  refused("lr", "fast", "lr: expected a number, found \"fast\"");
+  refused("wall_s", -1, "wall_s: must be a finite number >= 0");
+  refused("curriculum", 5, "curriculum: 5");
+  refused("surprise", 1, "surprise: unknown key");
+  refused("accum.surprise", 1, "accum.surprise: unknown key");
+  refused("accum.kl", "x", "accum.kl: expected a number");
+  refused("accum.steps", 7, "accum: ");
+  refused("steps", nullptr, "steps: missing");
+  json log = good["log"];
+  ASSERT_EQ(log.size(), 4u);
+  log[2]["steps"] = 27;
+  refused("log", log, "log[2]: iteration 3 / steps 27 do not follow");
   std::filesystem::remove_all(dir);
 }
 
