@@ -293,8 +293,16 @@ void run_ablate_train(const AblateTrainArgs& a) {
   std::size_t stale = 0;
   for (const auto& r : runs) {
     const fs::path pub = c.policy_dir(r);
+    if (fs::exists(pub / "policy") && !fs::is_regular_file(pub / "policy"))
+      throw std::runtime_error(c.path + ": " + (pub / "policy").string() + " is not a file");
     const bool published = fs::is_regular_file(pub / "policy");
     if (published && made_with(pub, recipe_sha)) {
+      try {  // a damaged file or one of another variant is not a finished run of this campaign
+        policies::load_agent((pub / "policy").string(), r.variant);
+      } catch (const std::exception& ex) {
+        throw std::runtime_error(c.path + ": variants: " + (pub / "policy").string() + ": " + ex.what() +
+                                 " (restore it, or remove " + pub.string() + " to train the run again)");
+      }
       done_wall.push_back(cost_of(pub / "train_log.csv").wall_s);
       continue;
     }

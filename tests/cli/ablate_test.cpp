@@ -89,6 +89,19 @@ TEST_F(Ablate, TrainsWhatIsMissingResumesAndEvaluatesAcrossSeeds) {
   const GearRun again = gear("ablate train --campaign '" + c.string() + "'");
   ASSERT_EQ(again.rc, 0) << again.err;
   EXPECT_NE(again.out.find("4 done, 0 to train"), std::string::npos) << again.out;
+  // a published policy damaged, or of another variant, is not counted as done: refused,
+  // naming the file, before anything is trained
+  const fs::path e1 = tmp / "policies/emlp-multihead-film/seed1/policy";
+  const std::string good = slurp(e1);
+  for (const std::string& bad : {slurp(tmp / "policies/mlp-multihead-film/seed1/policy"), good.substr(0, good.size() / 2)}) {
+    std::ofstream(e1, std::ios::binary) << bad;
+    const GearRun refused = gear("ablate train --campaign '" + c.string() + "' --dry-run");
+    EXPECT_EQ(refused.rc, 1);
+    EXPECT_EQ(refused.err.rfind("gear: error: " + c.string() + ": variants: " + e1.string() + ": ", 0), 0u) << refused.err;
+    EXPECT_EQ(std::count(refused.err.begin(), refused.err.end(), '\n'), 1) << refused.err;
+    EXPECT_EQ(refused.out, "");
+  }
+  std::ofstream(e1, std::ios::binary) << good;
 
   const fs::path rep = tmp / "report";
   const GearRun ev = gear("ablate eval --campaign '" + c.string() + "' --out '" + rep.string() + "' --no-plots");
