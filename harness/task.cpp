@@ -105,6 +105,10 @@ void TaskTracker::begin(const Command& cmd, const TaskGeometry& geometry,
   sum_radius_err_ = sum_speed_err_ = sum_rate_err_ = 0;
   loop_steps_ = 0;
   last_p_w_ = s.p_w;
+  // the start state's errors: what an episode that ends before its first measured step
+  // reports (an empty mean would read 0, a perfect score, and SCD would hide the failure)
+  start_rate_err_ = std::abs(-s.omega_b.y() - cmd_.scalar);
+  start_speed_err_ = std::abs(s.v_w.dot(tangent_at(heading_to_centre(s.p_w, geo_.anchor_w, geo_.psi_w))) - cmd_.scalar);
 }
 
 bool TaskTracker::looping() const {
@@ -143,10 +147,10 @@ double TaskTracker::mean_radius_error_m() const {
   return steps_ > 0 ? sum_radius_err_ / steps_ : 0.0;
 }
 double TaskTracker::mean_speed_error_m_s() const {
-  return steps_ > 0 ? sum_speed_err_ / steps_ : 0.0;
+  return steps_ > 0 ? sum_speed_err_ / steps_ : start_speed_err_;
 }
 double TaskTracker::mean_rate_error_rad_s() const {
-  return loop_steps_ > 0 ? sum_rate_err_ / loop_steps_ : 0.0;
+  return loop_steps_ > 0 ? sum_rate_err_ / loop_steps_ : start_rate_err_;
 }
 
 Reference TaskTracker::reference(const physics::QuadState& s) const {

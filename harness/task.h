@@ -166,6 +166,7 @@ class TaskTracker {
   double roll_ = 0, roll_wrapped_ = 0;
   double sum_radius_err_ = 0, sum_speed_err_ = 0, sum_rate_err_ = 0;
   int loop_steps_ = 0;  // flip: steps taken under the loop reference
+  double start_rate_err_ = 0, start_speed_err_ = 0;  // the errors of the state begin() saw
   Eigen::Vector3d last_p_w_ = Eigen::Vector3d::Zero();  // position of the last state seen
 };
 

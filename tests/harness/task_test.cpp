@@ -353,6 +353,20 @@ TEST(TaskSuccess, RotateMeanRadiusAndSpeedError) {
   }
 }
 
+// an episode that ends before its first measured step (e.g. a non-finite action at once)
+// reports the start state's error, not the empty mean's 0 (a perfect Ang.Err / speed error,
+// and an SCD of 0 for episodes that all failed)
+TEST(TaskSuccess, NoStepMeasuredGivesTheStartStatesError) {
+  const TaskGeometry g{Eigen::Vector3d(1, 2, 3), 0.0};
+  QuadState s = level_at(g.anchor_w, 0.0);
+  s.omega_b = Eigen::Vector3d(0, -1.5, 0);
+  EXPECT_NEAR(started(Task::flip, 5.0, g, s).error(s), 3.5, 1e-12);  // |1.5 − 5|
+  QuadState r = level_at(g.anchor_w + Eigen::Vector3d(-1.2, 0, 0), 0.0);
+  EXPECT_NEAR(started(Task::rotate, 4.0, g, r).error(r), 4.0, 1e-12);  // at rest: |0 − 4|
+  r.v_w = Eigen::Vector3d(0, 1.0, 0);  // along the tangent of a v > 0 turn at (−R, 0): +y
+  EXPECT_NEAR(started(Task::rotate, 4.0, g, r).error(r), 3.0, 1e-12);
+}
+
 TEST(TaskSuccess, HorizonDefaults) {
   EXPECT_DOUBLE_EQ(default_horizon_s(Task::hover), 5.0);
   EXPECT_DOUBLE_EQ(default_horizon_s(Task::flip), 2.5);
