@@ -209,6 +209,13 @@ void run_fly(const FlyArgs& a) {
                     {"wall_s", res.wall_s},
                     {"git_rev", git_rev()}};
 
+  // a flight that ends at its first step (a policy that diverges at once) has no log to
+  // draw: the outcome is still written, the plots are left out with a note
+  const bool drawable = std::any_of(res.episodes.begin(), res.episodes.end(),
+                                    [](const auto& e) { return e.log.size() >= 2; });
+  if (a.plots && !drawable)
+    std::cerr << "gear: note: no recorded repetition lasted two samples (exits in outcome.json): no plots\n";
+
   // outputs, all or nothing (reports/staged_dir.h)
   reports::write_staged(a.out, [&](const fs::path& dir) {
     {
@@ -224,7 +231,7 @@ void run_fly(const FlyArgs& a) {
       f << out.dump(2) << "\n";
       if (!f) throw std::runtime_error("cannot write " + (dir / "outcome.json").string());
     }
-    if (a.plots) reports::write_fly_plots(seq, res.episodes, dir.string());
+    if (a.plots && drawable) reports::write_fly_plots(seq, res.episodes, dir.string());
   });
 
   // summary

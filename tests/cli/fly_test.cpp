@@ -1,9 +1,13 @@
 // End-to-end tests of cli/cmd_fly.cpp's argument rules and outputs: repetitions without
 // --randomize would all be one identical flight, so they are refused with a message saying
 // so; --out is replaced all or nothing (no stale file of an earlier run survives), and a
-// non-empty folder that is not a fly output is refused untouched. Also gear render's
-// --out, through the same staging (cli/cmd_render.cpp).
+// non-empty folder that is not a fly output is refused untouched; a flight that ends at
+// once still gets its outcome. Also gear render's --out, through the same staging
+// (cli/cmd_render.cpp).
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
 
 #include "gear_cli.h"
 
@@ -93,3 +97,31 @@ TEST_F(Fly, TrajectoryHoldsEveryRecordedRepetition) {
 }
 
 }  // namespace
+
+// a policy whose outputs overflow at once (every weight 1e30, the file's checksum made
+// good): its flights end at the first step; fly still writes the outcome, and leaves the
+// plots out with a note instead of failing after the flights
+TEST_F(Fly, AFlightThatEndsAtOnceGivesAnOutcomeWithoutPlots) {
+  std::string bytes = slurp(kSrc + "/policies/emlp-film/seed1/policy");
+  ASSERT_GT(bytes.size(), 24u);
+  std::uint64_t header = 0;
+  std::memcpy(&header, bytes.data() + 8, 8);
+  const float huge = 1e30f;
+  for (std::size_t at = 16 + header; at + 4 <= bytes.size() - 8; at += 4) std::memcpy(&bytes[at], &huge, 4);
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a 64 of everything before the checksum
+  for (std::size_t i = 0; i < bytes.size() - 8; ++i) {
+    h ^= static_cast<unsigned char>(bytes[i]);
+    h *= 1099511628211ULL;
+  }
+  std::memcpy(&bytes[bytes.size() - 8], &h, 8);
+  const fs::path policy = tmp / "diverges";
+  std::ofstream(policy, std::ios::binary) << bytes;
+  const fs::path out = tmp / "fly";
+  const GearRun r = gear("fly --policy '" + policy.string() + "' --sequence scenarios/sequences/combo.json --out '" +
+                         out.string() + "'");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("gear: note: no recorded repetition lasted two samples"), std::string::npos) << r.err;
+  const json o = json::parse(slurp(out / "outcome.json"));
+  EXPECT_EQ(o.at("exit_counts").at("nan"), 1) << o.dump();
+  EXPECT_FALSE(fs::exists(out / "fly_projections.png"));
+}
