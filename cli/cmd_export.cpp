@@ -4,10 +4,16 @@
 // temporary names and renamed, so a failure leaves --out as it was.
 // gear bench export: compiles the exported header with the system C compiler and measures
 // single-thread actions per second (JSON on the last line).
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -152,6 +158,37 @@ int main(int argc, char **argv) {
 }
 )";
 
+// words of a command-line option, split at blanks (no quoting: a flag with a blank in it
+// is not supported)
+std::vector<std::string> split_blanks(const std::string& s) {
+  std::vector<std::string> out;
+  std::istringstream in(s);
+  for (std::string w; in >> w;) out.push_back(w);
+  return out;
+}
+
+// runs argv[0] (looked up in PATH) with stdout and stderr into file; its exit status, or
+// -1 when it could not be started or ended by a signal
+int run_to_file(const std::vector<std::string>& argv, const std::string& file) {
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  pid_t pid = 0;
+  const int err = posix_spawnp(&pid, args[0], &fa, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (err != 0) {
+    std::ofstream(file) << argv[0] << ": " << std::strerror(err) << "\n";
+    return -1;
+  }
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
 struct BenchArgs {
   std::string policy, cc = "cc", flags = "-std=c99 -O3 -march=native";
   double seconds = 5.0;
@@ -170,13 +207,21 @@ void run_bench_export(const BenchArgs& b) {
   for (const auto& [name, text] : e.files) write_text(dir / name, text);
   write_text(dir / "bench.c", kBenchMain);
   const std::string exe = (dir / "bench").string();
-  const std::string compile = b.cc + " " + b.flags + " -Wall -Wextra -Werror -o " + exe + " " +
-                              (dir / "bench.c").string() + " " + (dir / "gear_policy.c").string() +
-                              " -lm";
+  // the compiler runs without a shell (--cc and --cflags are split at blanks, nothing in
+  // them is interpreted); its own messages go to a file and into the one error line
+  std::vector<std::string> argv = split_blanks(b.cc);
+  if (argv.empty()) throw std::runtime_error("--cc: empty");
+  for (const std::string& f : split_blanks(b.flags)) argv.push_back(f);
+  for (const char* f : {"-Wall", "-Wextra", "-Werror", "-o"}) argv.emplace_back(f);
+  argv.push_back(exe);
+  argv.push_back((dir / "bench.c").string());
+  argv.push_back((dir / "gear_policy.c").string());
+  argv.emplace_back("-lm");
+  std::string compile;
+  for (const std::string& x : argv) compile += (compile.empty() ? "" : " ") + x;
   const auto t0 = std::chrono::steady_clock::now();
-  // the compiler's own messages go to a file and into the one error line (first line)
   const std::string log = (dir / "cc.log").string();
-  if (std::system((compile + " > " + log + " 2>&1").c_str()) != 0) {
+  if (run_to_file(argv, log) != 0) {
     std::string first;
     {
       std::ifstream in(log);
