@@ -61,12 +61,19 @@ TEST_F(Export, BenchCompilesAndCountsActions) {
   EXPECT_GT(j.at("actions_per_s_median").get<double>(), 0);
   EXPECT_EQ(gear("bench export --policy " + kGearPolicy + " --repeats 0").rc, 1);
   EXPECT_GT(j.at("header_const_bytes").get<long long>(), 4 * 1000);
-  // a compiler that is not there: one error line that carries the shell's message
+  // a compiler that is not there: one error line that carries the reason
   const auto cc = gear("bench export --policy " + kGearPolicy + " --cc /nonexistent/cc --seconds 0.1 --repeats 1");
   EXPECT_EQ(cc.rc, 1);
   EXPECT_EQ(std::count(cc.err.begin(), cc.err.end(), '\n'), 1) << cc.err;
   EXPECT_NE(cc.err.find("compiling the exported header failed"), std::string::npos) << cc.err;
-  EXPECT_NE(cc.err.find("not found)"), std::string::npos) << cc.err;  // the shell's own words
+  EXPECT_NE(cc.err.find("/nonexistent/cc: No such file or directory)"), std::string::npos) << cc.err;
+  // the flags are the compiler's words, not a shell's: a ';' starts no second command
+  const fs::path mark = tmp / "injected";
+  const auto semi = gear("bench export --policy " + kGearPolicy + " --cflags '-O2; touch " + mark.string() +
+                         "; #' --seconds 0.1 --repeats 1");
+  EXPECT_EQ(semi.rc, 1);
+  EXPECT_EQ(std::count(semi.err.begin(), semi.err.end(), '\n'), 1) << semi.err;
+  EXPECT_FALSE(fs::exists(mark));
 }
 
 TEST_F(Export, BadInputWritesNothing) {
