@@ -363,12 +363,14 @@ void run_check(EvalArgs a, const CheckArgs& c) {
 
   auto verdicts = metrics::check_regression(base, current);
   // a policy file that is not the one the baseline was made from fails as such
+  int replaced = 0;  // entries that fail for that alone
   for (const auto& p : report.policies) {
     const auto it = base.sha256.find(p.policy);
     if (it == base.sha256.end() || it->second == p.policy_sha256) continue;
     for (auto& v : verdicts) {
       if (v.base.policy != p.policy || !v.pass) continue;
       v.pass = false;
+      ++replaced;
       v.message = p.policy + ": a different policy file than the baseline's (sha256 " + p.policy_sha256.substr(0, 12) +
                   "…, baseline " + it->second.substr(0, 12) + "…): " + v.message;
     }
@@ -411,13 +413,17 @@ void run_check(EvalArgs a, const CheckArgs& c) {
   }
   if (failed > 0) {
     // a deleted or renamed policy fails as such, not as a success rate below its floor
+    // and one that is another file than the baseline's as such
     int gone = 0;
     for (const auto& v : verdicts)
       gone += !v.pass && std::find(missing.begin(), missing.end(), v.base.policy) != missing.end();
     std::string why;
-    if (failed > gone)
-      why = std::to_string(failed - gone) + " of " + std::to_string(verdicts.size()) +
+    if (failed > gone + replaced)
+      why = std::to_string(failed - gone - replaced) + " of " + std::to_string(verdicts.size()) +
             " baseline entries below their Wilson floor";
+    if (replaced > 0)
+      why += std::string(why.empty() ? "" : "; ") + std::to_string(replaced) +
+             " entries of a policy file other than the baseline's (sha256)";
     if (!missing.empty()) {
       why += std::string(why.empty() ? "" : "; ") + std::to_string(gone) + " entries of " +
              std::to_string(missing.size()) + " missing policy file(s):";

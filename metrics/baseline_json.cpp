@@ -9,7 +9,8 @@
 //   "entries": [{"policy": "geometric", "task": "hover", "split": "all",
 //                "episodes": 64, "successes": 64, "success_rate": 1.0}, ...]
 // }
-// success_rate is optional and must equal successes/episodes; "entries" may not be empty.
+// success_rate is optional and must equal successes/episodes; "entries" may not be empty,
+// and every listed policy needs at least one.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -147,6 +148,12 @@ Baseline load_baseline(const std::string& path) {
              "repeats entries[" + std::to_string(k) + "] (same policy, task and split)");
     }
     b.entries.push_back(be);
+  }
+  // a listed policy without entries is checked for nothing: its file could go unnoticed
+  for (std::size_t i = 0; i < b.policies.size(); ++i) {
+    bool has = false;
+    for (const BaselineEntry& e : b.entries) has = has || e.policy == b.policies[i];
+    if (!has) fail(path, "policies[" + std::to_string(i) + "]", "\"" + b.policies[i] + "\" has no entries");
   }
   return b;
 }

@@ -428,6 +428,8 @@ TEST_F(Eval, CheckPassesOnTheCommittedBaselineAndFailsBelowIt) {
   r = gear("check --baseline '" + swapped.string() + "' --no-plots --out '" + (tmp / "swap").string() + "'");
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.out.find(first + ": a different policy file than the baseline's"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("entries of a policy file other than the baseline's (sha256)"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("below their Wilson floor"), std::string::npos) << r.err;
 
   // a policy file that disappeared fails as missing, named, not as a low success rate
   const std::string gone = (tmp / "gone" / "policy").string();

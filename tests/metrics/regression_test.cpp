@@ -116,6 +116,9 @@ TEST(Regression, StrictLoader) {
       {head + R"("entries": [{"policy": "geometric", "task": "hover", "split": "all", "episodes": 10, "successes": 5},
                               {"policy": "geometric", "task": "hover", "split": "all", "episodes": 10, "successes": 5}]})",
        "entries[1]: repeats entries[0]"},
+      {R"({"format": "gear-baseline", "version": 1, "scenarios": ["s.json"], "policies": ["geometric", "p/policy"],
+           "entries": [{"policy": "geometric", "task": "hover", "split": "all", "episodes": 10, "successes": 5}]})",
+       "policies[1]: \"p/policy\" has no entries"},
       {R"({"format": "gear-baseline", "version": 2})", "version"},
       {"{not json", "not valid JSON"},
   };
