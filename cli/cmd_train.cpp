@@ -10,6 +10,7 @@
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -98,6 +99,26 @@ void run_train_on_ranks(const TrainArgs& a) {
 
 }  // namespace
 
+namespace {
+
+// curves --out: a new folder, or one that holds only the figures curves writes (a run's
+// curves/ folder): its PNGs are replaced, nobody else's files mixed with them
+void check_curves_out(const std::string& out) {
+  const fs::path dir(out);
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) throw std::runtime_error("--out " + out + ": not a folder");
+  if (!fs::is_directory(dir, ec)) return;
+  const std::set<std::string> ours{"return_vs_steps.png", "success_vs_steps.png", "return_vs_wall.png",
+                                   "success_vs_wall.png", "diagnostics.png"};
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (!ours.count(e.path().filename().string()))
+      throw std::runtime_error("--out " + out + ": holds " + e.path().filename().string() +
+                               ", not only training curves: give a new or a curves folder");
+  }
+}
+
+}  // namespace
+
 void add_train(CLI::App& app) {
   auto args = std::make_shared<TrainArgs>();
   auto* cmd = app.add_subcommand("train", "PPO training of one variant into --out DIR");
@@ -126,6 +147,7 @@ void add_train(CLI::App& app) {
   curves->callback([cargs] {
     for (const auto& log : cargs->first) require_file("--log", log);
     check_same_run(cargs->first);
+    check_curves_out(cargs->second);
     const auto pngs = reports::write_training_curves(cargs->first, cargs->second, "");
     for (const auto& p : pngs) std::cout << p << "\n";
   });

@@ -216,6 +216,8 @@ TrainingLog read_training_log(const std::string& path) {
       if (used != cell.size()) {
         throw std::runtime_error(path + ":" + std::to_string(lineno) + ": \"" + cell + "\" is not a number");
       }
+      if (!std::isfinite(x))  // "nan" marks a missing value; an infinity is no value a run writes
+        throw std::runtime_error(path + ":" + std::to_string(lineno) + ": \"" + cell + "\" is not a finite number");
       row.push_back(x);
     }
     if (row.size() != log.columns.size()) {
@@ -242,6 +244,19 @@ std::vector<std::string> write_training_curves(const std::vector<std::string>& l
           throw std::runtime_error(p + ": data row " + std::to_string(i + 1) + ": " + x + " = " + std::to_string(v[i]) +
                                    (std::isfinite(v[i]) && v[i] >= 0 ? " is below the row before"
                                                                      : ", expected a finite number >= 0"));
+    }
+    // the per-task columns the figures draw: there, and success rates in [0, 1]
+    for (const char* task : kTasks) {
+      for (const char* m : {"_return", "_success"}) {
+        const std::string col = std::string(task) + m;
+        if (parsed.back().column(col) < 0)
+          throw std::runtime_error(p + ": no column \"" + col + "\" (not a gear train log)");
+      }
+      const std::vector<double> sr = parsed.back().values(std::string(task) + "_success");
+      for (std::size_t i = 0; i < sr.size(); ++i)
+        if (std::isfinite(sr[i]) && (sr[i] < 0 || sr[i] > 1))
+          throw std::runtime_error(p + ": data row " + std::to_string(i + 1) + ": " + task +
+                                   "_success = " + std::to_string(sr[i]) + ", expected a rate in [0, 1]");
     }
   }
   fs::create_directories(out_dir);

@@ -125,6 +125,18 @@ TEST_F(GearCli, CurvesRefuseLogsOfDifferentVariants) {
   const GearRun seeds = gear("curves --log '" + (tmp / "r1" / "train_log.csv").string() + "' --log '" +
                              (tmp / "r3" / "train_log.csv").string() + "' --out '" + (tmp / "c").string() + "'");
   EXPECT_EQ(seeds.rc, 0) << seeds.err;
+  // --out: a curves folder again is fine; a folder with anyone's other files, or a file, not
+  const std::string one = "curves --log '" + (tmp / "r1" / "train_log.csv").string() + "' --out '";
+  EXPECT_EQ(gear(one + (tmp / "c").string() + "'").rc, 0);
+  fs::create_directories(tmp / "mine");
+  std::ofstream(tmp / "mine" / "notes.txt") << "keep";
+  const GearRun foreign = gear(one + (tmp / "mine").string() + "'");
+  EXPECT_EQ(foreign.rc, 1);
+  EXPECT_NE(foreign.err.find("holds notes.txt, not only training curves"), std::string::npos) << foreign.err;
+  EXPECT_FALSE(fs::exists(tmp / "mine" / "diagnostics.png"));
+  const GearRun file = gear(one + (tmp / "mine" / "notes.txt").string() + "'");
+  EXPECT_EQ(file.rc, 1);
+  EXPECT_NE(file.err.find("notes.txt: not a folder"), std::string::npos) << file.err;
 }
 
 }  // namespace

@@ -134,6 +134,30 @@ TEST(TrainingCurves, BadAxisValuesAreRefusedWritingNothing) {
   }
 }
 
+// a cell no run writes: an infinity, or a success rate outside [0, 1]
+TEST(TrainingCurves, ValuesNoRunWritesAreRefusedWritingNothing) {
+  const std::string dir = tmp_dir("values");
+  const std::string head = "iteration,steps,wall_s,hover_return,hover_success,flip_return,flip_success,"
+                           "roll_return,roll_success,rotate_return,rotate_success\n";
+  for (const auto& [row, says] : std::vector<std::pair<std::string, std::string>>{
+           {"1,100,1.0,inf,0.5,1,0.5,1,0.5,1,0.5\n", ":2: \"inf\" is not a finite number"},
+           {"1,100,1.0,1,5,1,0.5,1,0.5,1,0.5\n", ": data row 1: hover_success = 5.000000, expected a rate in [0, 1]"},
+           {"1,100,1.0,1,0.5,1,0.5,1,-0.1,1,0.5\n", ": data row 1: roll_success = -0.100000, expected a rate"}}) {
+    const std::string path = dir + "/v.csv";
+    std::ofstream(path) << head << row;
+    try {
+      write_training_curves({path}, dir + "/curves", "");
+      ADD_FAILURE() << row;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(path + says), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(dir + "/curves"));
+  }
+  // the same log with good cells draws
+  std::ofstream(dir + "/v.csv") << head << "1,100,1.0,1,0.5,1,0.5,1,nan,1,0.5\n";
+  EXPECT_EQ(write_training_curves({dir + "/v.csv"}, dir + "/curves", "").size(), 5u);
+}
+
 TEST(TrainingCurves, MissingColumnWritesNothing) {
   const std::string dir = tmp_dir("missing");
   const std::string path = dir + "/m.csv";
