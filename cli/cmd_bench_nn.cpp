@@ -161,7 +161,7 @@ void run(const Options& o) {
 void add_bench_nn(CLI::App& bench) {
   auto opts = std::make_shared<Options>();
   auto* cmd = bench.add_subcommand("nn", "network throughput, one thread (forward; forward + backward + Adam)");
-  cmd->add_option("--variant", opts->variant, "variant name (gear variants)");
+  cmd->add_option("--variant", opts->variant, "variant name (gear variants)")->capture_default_str();
   // the limits of a saved agent (policies/agent.h) and a batch that fits in memory
   cmd->add_option("--batch", opts->batch, "columns per call")->check(CLI::Range(1, 1 << 20));
   cmd->add_option("--hidden", opts->hidden, "hidden width")->check(CLI::Range(1, policies::kMaxAgentWidth));
@@ -169,7 +169,7 @@ void add_bench_nn(CLI::App& bench) {
   cmd->add_option("--film-hidden", opts->film_hidden, "FiLM generator width")
       ->check(CLI::Range(1, policies::kMaxAgentWidth));
   cmd->add_option("--seconds", opts->seconds, "minimum CPU time per measurement (s)")->check(CLI::Range(0.001, 3600.0));
-  cmd->add_option("--seed", opts->seed, "parameter and input seed");
+  cmd->add_option("--seed", opts->seed, "parameter and input seed, in [0, 9.2e18]")->check(CLI::Range(0.0, 9.2e18));
   cmd->callback([opts] { run(*opts); });
 }
 

@@ -81,7 +81,7 @@ void add_bench_physics(CLI::App& bench) {
   auto* cmd = bench.add_subcommand("physics", "batched Bullet quadrotor simulation throughput");
   cmd->add_option("--envs", opts->envs, "number of drones")->capture_default_str()->check(CLI::Range(1, 1000000));
   cmd->add_option("--seconds", opts->seconds, "timed duration (s)")->capture_default_str()->check(CLI::Range(0.001, 3600.0));
-  cmd->add_option("--threads", opts->threads, "worker threads (0: all cores)")->capture_default_str();
+  cmd->add_option("--threads", opts->threads, "worker threads (0: all cores)")->capture_default_str()->check(CLI::Range(0, 256));
   cmd->add_option("--preset", opts->preset, "airframe preset (gear_fpv, crazyflie)")
       ->capture_default_str();
   cmd->callback([opts] { run_bench_physics(*opts); });

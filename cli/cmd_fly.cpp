@@ -285,7 +285,8 @@ void add_fly(CLI::App& app) {
   cmd->add_option("--manual-times", args->manual_times,
                   "manual trigger timestamps (s since start, one per line)");
   cmd->add_flag("--manual-stdin", args->manual_stdin,
-                "manual triggers from Enter on stdin (one repetition, real time)");
+                "manual triggers from Enter on stdin (one repetition, real time)")
+      ->excludes("--manual-times");
   cmd->add_flag_callback("--no-plots", [args] { args->plots = false; }, "skip the PNG figures");
   cmd->add_option("--out", args->out, "output directory")->required()->check(kNonEmpty);
   cmd->callback([args] { run_fly(*args); });
