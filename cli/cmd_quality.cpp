@@ -116,6 +116,13 @@ EarlierRows read_earlier(const std::vector<std::string>& files) {
 void run_quality(const QualityArgs& a) {
   if (a.runs.empty() && a.from_csv.empty()) throw std::runtime_error("give --run (with --scenario) or --from-csv");
   if (!a.runs.empty() && a.scenarios.empty()) throw std::runtime_error("--run needs --scenario");
+  if (a.runs.empty() && !a.scenarios.empty())
+    throw std::runtime_error("--scenario evaluates --run snapshots: without --run it would be ignored");
+  for (const auto* list : {&a.runs, &a.from_csv})  // one run (or table) twice would count twice
+    for (std::size_t i = 0; i < list->size(); ++i)
+      for (std::size_t k = 0; k < i; ++k)
+        if (fs::weakly_canonical((*list)[i]) == fs::weakly_canonical((*list)[k]))
+          throw std::runtime_error((list == &a.runs ? "--run " : "--from-csv ") + (*list)[i] + ": given twice");
   if (!a.labels.empty() && a.labels.size() != a.runs.size())
     throw std::runtime_error("--label: give one per --run (" + std::to_string(a.runs.size()) + ")");
   for (const auto* list : {&a.runs, &a.labels})  // cells of the CSV this writes
@@ -138,6 +145,10 @@ void run_quality(const QualityArgs& a) {
     const fs::path dir = fs::path(a.runs[r]) / "snapshots";
     if (!fs::is_directory(dir)) throw std::runtime_error(dir.string() + ": no snapshots (gear train --snapshots K)");
     for (const auto& e : fs::directory_iterator(dir)) {
+      if (e.path().extension() == ".policy" && !fs::exists(fs::path(e.path()).replace_extension(".json")))
+        throw std::runtime_error(e.path().string() + ": its record " +
+                                 fs::path(e.path()).replace_extension(".json").filename().string() +
+                                 " (steps, wall seconds) is missing");
       if (e.path().extension() != ".json") continue;
       std::ifstream in(e.path());
       json j;

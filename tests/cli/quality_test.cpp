@@ -76,6 +76,23 @@ TEST_F(Quality, RefusesBadSnapshotsBeforeAnyEpisode) {
   const GearRun m = quality(mixed, out);
   EXPECT_EQ(m.rc, 1);
   EXPECT_NE(m.err.find("holds variant mlp-backbone, the run's other snapshots mlp-film"), std::string::npos) << m.err;
+  // a snapshot without its record is not dropped silently
+  const fs::path lone = fake_run(tmp / "lone", {{1, kFilm1, ok1}});
+  fs::copy_file(kSrc + "/" + kFilm2, lone / "snapshots/snap2.policy");
+  const GearRun l = quality(lone, out);
+  EXPECT_EQ(l.rc, 1);
+  EXPECT_NE(l.err.find("snap2.policy: its record snap2.json (steps, wall seconds) is missing"), std::string::npos) << l.err;
+  // one run twice, or --scenario without --run (it would be ignored)
+  const GearRun twice = gear("quality --run '" + lone.string() + "' --run '" + lone.string() +
+                             "/' --scenario scenarios/smoke/hover.json --out '" + out.string() + "'");
+  EXPECT_EQ(twice.rc, 1);
+  EXPECT_NE(twice.err.find(": given twice"), std::string::npos) << twice.err;
+  std::ofstream(tmp / "earlier.csv") << "x\n";
+  const GearRun ignored = gear("quality --from-csv '" + (tmp / "earlier.csv").string() +
+                               "' --scenario scenarios/smoke/hover.json --out '" + out.string() + "'");
+  EXPECT_EQ(ignored.rc, 1);
+  EXPECT_NE(ignored.err.find("--scenario evaluates --run snapshots: without --run it would be ignored"),
+            std::string::npos) << ignored.err;
   EXPECT_EQ(slurp(out / "time_to_quality.csv"), "earlier report\n");
 }
 
