@@ -5,6 +5,7 @@
 // readable by people and checkable field by field; the checksum refuses corruption and
 // truncation; floats are stored as raw bytes so a reload is bit-identical.
 #include <algorithm>
+#include <limits>
 #include <type_traits>
 #include <cstdio>
 #include <cstring>
@@ -82,6 +83,11 @@ T typed(const std::string& path, const json& h, const std::string& key) {
     ok = j.is_boolean(), want = "true or false";
   } else if constexpr (std::is_integral_v<T>) {
     ok = j.is_number_integer(), want = "an integer";
+    // in T's range (a forged 1e12 would wrap round to a plausible-looking value)
+    if (ok && j.is_number_unsigned()) ok = j.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max());
+    else if (ok) ok = j.get<std::int64_t>() >= static_cast<std::int64_t>(std::numeric_limits<T>::min()) &&
+                      j.get<std::int64_t>() <= static_cast<std::int64_t>(std::numeric_limits<T>::max());
+    if (!ok && j.is_number_integer()) want = "an integer in range";
   } else if constexpr (std::is_floating_point_v<T>) {
     ok = j.is_number(), want = "a number";
   } else if constexpr (std::is_same_v<T, std::string>) {
@@ -92,6 +98,18 @@ T typed(const std::string& path, const json& h, const std::string& key) {
   }
   if (!ok) fail(path, "field '" + key + "' must be " + want + ", got " + j.dump().substr(0, 40));
   return j.get<T>();
+}
+
+// the header's objects hold only the keys the writer below puts there: anything else is a
+// forged or foreign file, named rather than ignored
+void only_keys(const std::string& path, const json& h, const std::string& key, std::initializer_list<const char*> keys) {
+  const json& o = key.empty() ? h : field(path, h, key);
+  if (!o.is_object()) fail(path, "field '" + key + "' must be an object");
+  for (auto it = o.begin(); it != o.end(); ++it) {
+    bool known = false;
+    for (const char* k : keys) known = known || it.key() == k;
+    if (!known) fail(path, "field '" + (key.empty() ? it.key() : key + "." + it.key()) + "': unknown key");
+  }
 }
 
 }  // namespace
@@ -184,6 +202,14 @@ std::unique_ptr<Agent> load_agent(const std::string& path) {
   }
   try {
     if (field(path, h, "format") != "gear-agent") fail(path, "field 'format' is not \"gear-agent\"");
+    only_keys(path, h, "", {"format", "format_version", "variant", "config", "layout", "params", "normalizer", "adam", "payload"});
+    only_keys(path, h, "config", {"hidden", "layers", "film_hidden", "init_log_std", "mirror"});
+    only_keys(path, h, "layout", {"actor_dim", "critic_dim", "action_dim", "task_count"});
+    only_keys(path, h, "params", {"actor", "critic", "log_std", "total", "blocks"});
+    only_keys(path, h, "normalizer", {"actor", "critic"});
+    only_keys(path, h, "normalizer.actor", {"count", "mean", "var"});
+    only_keys(path, h, "normalizer.critic", {"count", "mean", "var"});
+    only_keys(path, h, "adam", {"step", "beta1", "beta2", "eps"});
     const int version = typed<int>(path, h, "format_version");
     if (version < 1 || version > kFormatVersion)
       fail(path, "field 'format_version' is " + std::to_string(version) + ", this build reads 1 to " +

@@ -228,6 +228,30 @@ TEST(AgentJson, RefusesOtherVariantVersionCorruptionAndTruncation) {
     write(path, neg_step);
     expect_refused(path, "field 'adam.step' is -1");
   }
+  // header edits with the length field and checksum made good: an out-of-range integer
+  // (no wrap-round into a plausible value) and keys no writer puts there
+  const auto edited = [&](const std::string& from, const std::string& to) {
+    std::string e = good;
+    const std::size_t at = e.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    e.replace(at, from.size(), to);
+    std::uint64_t hl = 0;
+    for (int i = 0; i < 8; ++i) hl |= std::uint64_t(static_cast<unsigned char>(e[h0 - 8 + i])) << (8 * i);
+    hl += to.size() - from.size();
+    for (int i = 0; i < 8; ++i) e[h0 - 8 + i] = static_cast<char>((hl >> (8 * i)) & 0xff);
+    resign(e);
+    write(path, e);
+  };
+  const std::size_t hid0 = good.find("\"hidden\":");
+  const std::string hidden = good.substr(hid0, good.find_first_not_of("0123456789", hid0 + 9) - hid0);
+  edited(hidden, "\"hidden\":1000000000000");
+  expect_refused(path, "field 'config.hidden' must be an integer in range, got 1000000000000");
+  edited("\"payload\":", "\"extra\":1,\"payload\":");
+  expect_refused(path, "field 'extra': unknown key");
+  edited(hidden, "\"surprise\":1," + hidden);
+  expect_refused(path, "field 'config.surprise': unknown key");
+  edited("\"beta1\":", "\"gamma\":0,\"beta1\":");
+  expect_refused(path, "field 'adam.gamma': unknown key");
   std::remove(path.c_str());
   expect_refused(path, "cannot open");
 }
