@@ -35,6 +35,7 @@
 #include "reports/eval_report.h"
 #include "reports/paper_table.h"
 #include "reports/report_writer.h"
+#include "reports/staged_dir.h"
 #include "reports/results_json.h"
 
 namespace gear::cli {
@@ -207,7 +208,13 @@ reports::EvalReport evaluate(const EvalArgs& a, const std::string& sub) {
     for (int k = 2; labels.count(label); ++k) label = base + " #" + std::to_string(k);
     labels.insert(label);
   }
-  if (!a.out.empty()) reports::check_out_dir(a.out);  // "" : the caller writes nothing
+  if (!a.out.empty()) {  // "" : the caller writes nothing
+    reports::check_out_dir(a.out);
+    std::vector<std::string> inputs = a.policies;
+    inputs.insert(inputs.end(), a.scenarios.begin(), a.scenarios.end());
+    inputs.push_back(a.paper_table);
+    reports::check_inputs_outside(a.out, inputs);
+  }
   // the paper table is read when the report is written: a bad --paper-table fails now
   if (!a.paper_table.empty()) {
     if (const auto path = reports::find_paper_table(a.paper_table)) reports::load_paper_table(*path);
@@ -331,6 +338,7 @@ std::vector<std::string> shipped_policies() {
 
 void run_check(EvalArgs a, const CheckArgs& c) {
   const metrics::Baseline base = metrics::load_baseline(c.baseline);
+  reports::check_inputs_outside(a.out, {c.baseline});  // --update rewrites it in place
   // what to evaluate: the baseline's policies that exist, geometric, every shipped one
   std::vector<std::string> missing;
   std::vector<std::string> specs{kGeometric};

@@ -122,6 +122,7 @@ void run_fly(const FlyArgs& a) {
     policy = agent->as_policy();
   }
   reports::check_replaceable(a.out, "outcome.json", reports::kFlyFormat, "an earlier gear fly output");
+  reports::check_inputs_outside(a.out, {a.sequence, a.manual_times, a.policy});
 
   if (opt.manual_stdin)
     std::fprintf(stderr, "gear fly: flying %s in real time; press Enter for each manual step\n",

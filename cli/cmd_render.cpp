@@ -54,6 +54,7 @@ void run_render(const RenderArgs& a) {
     throw std::invalid_argument("--no-video with --strip 0 and without --frames writes nothing");
 
   reports::check_replaceable(a.out, "render.json", reports::kRenderFormat, "an earlier gear render output");
+  reports::check_inputs_outside(a.out, {a.trajectory});
   const auto samples = harness::read_flight_csv(a.trajectory, a.repetition);
   // rendered into a stage, which then replaces --out (reports/staged_dir.h); the summary's
   // paths are made to name the final directory

@@ -133,6 +133,20 @@ void check_replaceable(const std::string& dir, const std::string& marker, const 
                              "\" (not " + what + "; refusing to replace it)");
 }
 
+void check_inputs_outside(const std::string& dir, const std::vector<std::string>& inputs) {
+  const fs::path out = normalised_dir(dir);
+  std::error_code ec;
+  for (const std::string& in : inputs) {
+    if (in.empty() || !fs::exists(in, ec)) continue;
+    const fs::path p = fs::weakly_canonical(fs::absolute(in), ec);
+    if (ec) continue;
+    const fs::path rel = p.lexically_relative(fs::weakly_canonical(out, ec));
+    if (!ec && !rel.empty() && *rel.begin() != ".." && rel != ".")
+      throw std::runtime_error(shown_path(dir) + ": --out holds the input " + shown_path(in) +
+                               ", which replacing it would delete: write the results elsewhere");
+  }
+}
+
 void write_staged(const std::string& dir, const std::function<void(const fs::path& stage)>& fill) {
   const fs::path out = normalised_dir(dir);
   fs::create_directories(out.parent_path());

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace gear::reports {
 
@@ -30,6 +31,11 @@ void check_out_path(const std::string& dir);
 // before the work, so a bad --out fails in seconds.
 void check_replaceable(const std::string& dir, const std::string& marker, const std::string& format,
                        const std::string& what);
+
+// Refuses (std::runtime_error naming both) an output directory that holds one of the
+// command's input files: replacing the directory would delete the input. Call before the
+// work, with every file the command reads (non-files, e.g. "geometric", are skipped).
+void check_inputs_outside(const std::string& dir, const std::vector<std::string>& inputs);
 
 // the "format" of each kind of output directory's marker file
 inline constexpr const char* kResultsFormat = "gear-results";      // results.json (eval reports)

@@ -131,6 +131,16 @@ TEST_F(Eval, RefusesAForeignOutputDirectory) {
     EXPECT_EQ(slurp(mine / "thesis.tex"), "keep");
     EXPECT_EQ(slurp(mine / "results.json"), text);
   }
+  // an earlier report that holds an input of the new command: replacing it would delete it
+  const fs::path rep = tmp / "rep";
+  ASSERT_EQ(gear("eval --policy geometric --scenario scenarios/smoke/hover.json --episodes 2 --no-plots --out '" +
+                 rep.string() + "'").rc, 0);
+  std::ofstream(rep / "my_hover.json") << slurp(kSrc + "/scenarios/smoke/hover.json");
+  const GearRun inside = gear("eval --policy geometric --scenario '" + (rep / "my_hover.json").string() +
+                              "' --episodes 2 --no-plots --out '" + rep.string() + "'");
+  EXPECT_EQ(inside.rc, 1);
+  EXPECT_NE(inside.err.find("--out holds the input"), std::string::npos) << inside.err;
+  EXPECT_TRUE(fs::exists(rep / "my_hover.json"));
 }
 
 // refused before the first episode: --out . (the working directory), --out under a file,
