@@ -5,6 +5,7 @@
 // large the value (a 100 MB array is "a list of N values", not 100 MB of text).
 #pragma once
 #include <cstddef>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -29,9 +30,16 @@ bool json_text_says(const std::string& text, const std::string& key, const std::
 std::string json_excerpt(const nlohmann::json& v, std::size_t max_chars = 80);
 
 // The parse step of every strict loader: json_input_error's checks, then nlohmann's parse.
-// Throws Error("SOURCE: not accepted: ...") or Error("SOURCE: not valid JSON: ...").
+// Throws Error("SOURCE: not accepted: ...") or Error("SOURCE: not valid JSON: ...")
+// (or "SOURCE: is a folder, not a JSON file").
 template <class Error>
 nlohmann::json parse_json_checked(const std::string& text, const std::string& source) {
+  std::error_code ec;  // a folder reads as empty text: say what it is, not "unexpected end of input"
+  if (text.empty() && std::filesystem::is_directory(source, ec)) {
+    std::string what = source;
+    what += ": is a folder, not a JSON file";
+    throw Error(what);
+  }
   if (const auto why = json_input_error(text)) throw Error(source + ": not accepted: " + *why);
   try {
     return nlohmann::json::parse(text);

@@ -39,7 +39,7 @@ TEST(JsonLimits, ExcerptsStayShort) {
   for (int i = 0; i < 1000000; ++i) big.push_back(i);
   EXPECT_EQ(json_excerpt(big), "a list of 1000000 values");
   nlohmann::json obj;
-  for (int i = 0; i < 20; ++i) obj["k" + std::to_string(i)] = i;
+  for (int i = 0; i < 20; ++i) obj[std::string("k").append(std::to_string(i))] = i;
   EXPECT_EQ(json_excerpt(obj), "an object of 20 keys");
   const std::string s = json_excerpt(std::string(500, 'x'));
   EXPECT_EQ(s.size(), 83u);
@@ -56,6 +56,24 @@ TEST(JsonLimits, TextSaysOnlyWhatAnObjectsStringKeySays) {
   EXPECT_FALSE(json_text_says(R"({"format": "gear-results")", "format", "gear-results"));  // cut off
   EXPECT_FALSE(json_text_says(R"({"format": "x", "format": "gear-results"})", "format", "gear-results"));
   EXPECT_FALSE(json_text_says(std::string(200000, '['), "format", "gear-results"));  // no stack overflow
+}
+
+}  // namespace
+}  // namespace gear::harness
+
+namespace gear::harness {
+namespace {
+
+// a folder given where a JSON file belongs reads as empty text: the message says it is a folder
+TEST(JsonLimits, AFolderIsNamedAsSuch) {
+  const std::string dir = std::filesystem::temp_directory_path().string();
+  try {
+    parse_json_checked<std::runtime_error>("", dir);
+    ADD_FAILURE() << "parsed a folder";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), dir + ": is a folder, not a JSON file");
+  }
+  EXPECT_THROW(parse_json_checked<std::runtime_error>("", dir + "/no-such-file.json"), std::runtime_error);
 }
 
 }  // namespace
