@@ -53,7 +53,8 @@ void run_average(const std::vector<std::string>& paths, const std::string& out) 
   }
   const fs::path parent = fs::path(out).parent_path();
   if (!parent.empty() && !fs::is_directory(parent))
-    throw std::runtime_error("--out " + out + ": folder " + parent.string() + " does not exist");
+    throw std::runtime_error("--out " + out + ": " + parent.string() +
+                             (fs::exists(parent) ? " is a file, not a folder" : ": no such folder"));
   {
     const std::string rec = out + ".json";
     const fs::file_status rs = fs::symlink_status(rec);

@@ -909,6 +909,13 @@ TrainArgs as_resumed(TrainArgs a, const json& record, const fs::path& config_pat
 
 void run_train(const TrainArgs& args) {
   const fs::path out(args.out);
+  if (!args.variant.empty()) {
+    try {
+      policies::variant_spec(args.variant);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("--variant: ") + e.what());
+    }
+  }
   reports::check_out_path(args.out);
   if (args.resume) {
     const fs::path config_path = out / "config.json";
