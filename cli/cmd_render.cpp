@@ -62,7 +62,11 @@ void run_render(const RenderArgs& a) {
   nlohmann::json j;
   const fs::path final_dir = reports::normalised_dir(a.out);
   reports::write_staged(a.out, [&](const fs::path& stage) {
-    s = reports::render_flight(samples, o, stage.string());
+    try {
+      s = reports::render_flight(samples, o, stage.string());
+    } catch (const std::runtime_error& e) {  // what it rendered from, named
+      throw std::runtime_error("--trajectory " + a.trajectory + ": " + e.what());
+    }
     for (std::string* p : {&s.video_path, &s.frames_dir, &s.strip_path})
       if (!p->empty()) *p = (final_dir / fs::path(*p).lexically_relative(stage)).string();
     j = {{"format", reports::kRenderFormat},
