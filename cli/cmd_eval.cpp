@@ -345,9 +345,18 @@ void run_check(EvalArgs a, const CheckArgs& c) {
   auto add = [&](const std::string& p) {
     if (std::find(specs.begin(), specs.end(), p) == specs.end()) specs.push_back(p);
   };
-  for (const auto& p : base.policies) {
-    if (p == kGeometric || fs::is_regular_file(p)) add(p);
-    else missing.push_back(p);
+  for (std::size_t i = 0; i < base.policies.size(); ++i) {
+    const std::string& p = base.policies[i];
+    if (p != kGeometric && !fs::is_regular_file(p)) {
+      missing.push_back(p);
+      continue;
+    }
+    try {  // a damaged or foreign file the baseline lists is the baseline's entry, named so
+      load_policy(p);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(c.baseline + ": policies[" + std::to_string(i) + "]: " + e.what());
+    }
+    add(p);
   }
   for (const auto& p : shipped_policies()) add(p);
   a.policies = specs;

@@ -469,6 +469,15 @@ TEST_F(Eval, CheckPassesOnTheCommittedBaselineAndFailsBelowIt) {
             std::string::npos)
       << r.err;
   EXPECT_FALSE(fs::exists(tmp / "z_out"));
+
+  // a policy file the baseline lists that does not load (truncated): named as the baseline's
+  fs::create_directories(tmp / "gone");
+  std::ofstream(gone, std::ios::binary) << slurp(kSrc + "/policies/emlp-film/seed1/policy").substr(0, 1000);
+  r = gear("check --baseline '" + missing.string() + "' --no-plots --out '" + (tmp / "t_out").string() + "'");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_EQ(r.err.rfind("gear: error: " + missing.string() + ": policies[1]: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find("checksum"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(tmp / "t_out"));
 }
 
 }  // namespace
