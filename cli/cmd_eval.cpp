@@ -352,7 +352,7 @@ void run_check(EvalArgs a, const CheckArgs& c) {
       continue;
     }
     try {  // a damaged or foreign file the baseline lists is the baseline's entry, named so
-      load_policy(p);
+      if (p != kGeometric && p.rfind("c:", 0) != 0) policies::load_agent(p);
     } catch (const std::exception& e) {
       throw std::runtime_error(c.baseline + ": policies[" + std::to_string(i) + "]: " + e.what());
     }

@@ -23,6 +23,7 @@
 #include "cli/eval_run.h"
 #include "cli/text_file.h"
 #include "policies/agent.h"
+#include "reports/staged_dir.h"
 #include "reports/quality_plot.h"
 
 namespace gear::cli {
@@ -132,6 +133,12 @@ void run_quality(const QualityArgs& a) {
   if (fs::exists(a.out) && !fs::is_directory(a.out)) throw std::runtime_error("--out " + a.out + ": is a file");
   if (fs::is_directory(a.out) && !fs::is_empty(a.out) && !fs::exists(fs::path(a.out) / "time_to_quality.csv"))
     throw std::runtime_error("--out " + a.out + ": a non-empty directory that is not a time-to-quality report");
+  {
+    std::vector<std::string> inputs = a.scenarios;
+    inputs.insert(inputs.end(), a.from_csv.begin(), a.from_csv.end());
+    for (const std::string& r : a.runs) inputs.push_back((fs::path(r) / "snapshots").string());
+    reports::check_inputs_outside(a.out, inputs);
+  }
   const EarlierRows early = read_earlier(a.from_csv);
   // every snapshot of every run, checked before the first episode
   struct Snap {

@@ -65,7 +65,7 @@ void run_render(const RenderArgs& a) {
     try {
       s = reports::render_flight(samples, o, stage.string());
     } catch (const std::runtime_error& e) {  // what it rendered from, named
-      throw std::runtime_error("--trajectory " + a.trajectory + ": " + e.what());
+      throw std::runtime_error("rendering " + a.trajectory + ": " + e.what());
     }
     for (std::string* p : {&s.video_path, &s.frames_dir, &s.strip_path})
       if (!p->empty()) *p = (final_dir / fs::path(*p).lexically_relative(stage)).string();

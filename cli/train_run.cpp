@@ -386,9 +386,9 @@ void check_snapshot_count(int count, const std::vector<const TrainConfig*>& stag
     const std::int64_t at = (total * k + count - 1) / count;
     while (r < rows.size() && rows[r] < at) ++r;
     if (r == last_row) {
-      throw std::runtime_error(option + " " + std::to_string(count) + ": the run writes " +
-                               std::to_string(rows.size()) + " log rows (iterations / log_every), too few for " +
-                               std::to_string(count) + " different snapshots");
+      throw std::runtime_error(option + " " + std::to_string(count) + ": the snapshots at k/" + std::to_string(count) +
+                               " of the run do not fall on " + std::to_string(count) + " different log rows (the run writes " +
+                               std::to_string(rows.size()) + ", one per log_every iterations)");
     }
     last_row = r;
   }
@@ -654,7 +654,9 @@ void run_stages(const fs::path& out, long long threads_check) {
     }
     std::unique_ptr<Trainer> trainer;
     std::string v = variant;
-    if (fs::exists(sdir / "checkpoint" / "trainer.json")) {
+    // a checkpoint, also one left as checkpoint.old by a crash between its renames, or a
+    // damaged one (resume_run recovers the first and refuses the second): never thrown away
+    if (fs::exists(sdir / "checkpoint") || fs::exists(sdir / "checkpoint.old" / "trainer.json")) {
       if (threads_check > 0 && threads_check != record.at("threads").get<long long>()) {
         throw std::runtime_error("--threads " + std::to_string(threads_check) + " differs from the run's " +
                                  record.at("threads").dump() + ": rows would not match the uninterrupted run");

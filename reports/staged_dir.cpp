@@ -136,7 +136,8 @@ void check_replaceable(const std::string& dir, const std::string& marker, const 
 void check_inputs_outside(const std::string& dir, const std::vector<std::string>& inputs) {
   const fs::path out = normalised_dir(dir);
   std::error_code ec;
-  for (const std::string& in : inputs) {
+  for (std::string in : inputs) {
+    if (in.rfind("c:", 0) == 0) in = in.substr(2);  // a C-export policy, c:FILE.so
     if (in.empty() || !fs::exists(in, ec)) continue;
     const fs::path p = fs::weakly_canonical(fs::absolute(in), ec);
     if (ec) continue;

@@ -183,6 +183,30 @@ TEST_F(TrainStages, ResumeAcrossAndInsideStagesGivesTheUninterruptedRows) {
   EXPECT_EQ(deterministic_rows(c / "train_log.csv"), want);
   EXPECT_EQ(slurp(c / "policy"), slurp(a / "policy"));
 
+  // stopped inside stage 2 with its checkpoint damaged (no trainer.json): refused, the
+  // stage kept, not trained again from its start; a crash between the checkpoint's
+  // renames (only checkpoint.old left) resumes from it
+  const fs::path d = tmp / "d";
+  fs::copy(a, d, fs::copy_options::recursive);
+  fs::remove(d / "policy");
+  fs::remove(d / "stages/1-tune/policy");
+  ASSERT_TRUE(fs::remove(d / "stages/1-tune/checkpoint/trainer.json"));
+  const std::string stage_log = slurp(d / "stages/1-tune/train_log.csv");
+  GearRun rd = gear("train --out '" + d.string() + "' --resume");
+  EXPECT_EQ(rd.rc, 1);
+  EXPECT_NE(rd.err.find("1-tune/checkpoint/trainer.json: missing from the checkpoint (incomplete)"), std::string::npos)
+      << rd.err;
+  EXPECT_EQ(slurp(d / "stages/1-tune/train_log.csv"), stage_log);
+  const fs::path e = tmp / "e";
+  fs::copy(a, e, fs::copy_options::recursive);
+  fs::remove(e / "policy");
+  fs::remove(e / "stages/1-tune/policy");
+  fs::rename(e / "stages/1-tune/checkpoint", e / "stages/1-tune/checkpoint.old");
+  GearRun re = gear("train --out '" + e.string() + "' --resume");
+  ASSERT_EQ(re.rc, 0) << re.err;
+  EXPECT_NE(re.err.find("resumed"), std::string::npos) << re.err;
+  EXPECT_EQ(slurp(e / "policy"), slurp(a / "policy"));
+
   // a finished run resumes to the same result without training again
   GearRun ra = gear("train --out '" + a.string() + "' --resume");
   ASSERT_EQ(ra.rc, 0) << ra.err;
@@ -455,7 +479,8 @@ TEST_F(TrainStages, RefusesAnOutOrAResumeThatWouldMixRuns) {
   // more snapshots than the run writes log rows: refused before anything is written
   // (2 iterations of 4096 steps; a snapshot per row at most)
   one_line_error(train(cfg, tmp / "snap", "--steps 8192 --snapshots 3"),
-                 "--snapshots 3: the run writes 2 log rows (iterations / log_every), too few for 3 different snapshots");
+                 "--snapshots 3: the snapshots at k/3 of the run do not fall on 3 different log rows (the run writes 2, one "
+                 "per log_every iterations)");
   EXPECT_FALSE(fs::exists(tmp / "snap"));
   EXPECT_EQ(train(cfg, tmp / "snap", "--steps 8192 --snapshots 2").rc, 0);
   EXPECT_TRUE(fs::exists(tmp / "snap" / "snapshots" / "snap2.policy"));
