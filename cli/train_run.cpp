@@ -512,7 +512,9 @@ void run_single(const TrainArgs& a) {
   // snapshot points of the run as started (a resume with more --steps does not move them)
   Snapshots snaps(out, record.value("snapshots", 0),
                   record.value("snapshot_total_steps", trainer->config().total_steps));
-  snaps.start(trainer->steps());
+  // from the last row written (a snapshot due between it and the checkpoint is taken at the
+  // next row, as the uninterrupted run took it), as a staged run's stages do
+  snaps.start(trainer->log().empty() ? 0 : trainer->log().back().steps);
   RowHook hook;
   if (snaps.on()) hook = [&](const Trainer& t, const TrainLogRow& r) { snaps.row(t, r, "train"); };
   train_to_end(*trainer, out, out, variant, "", Offset{}, hook);
