@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <initializer_list>
 #include <optional>
 #include <string>
 
@@ -28,6 +29,17 @@ bool json_text_says(const std::string& text, const std::string& key, const std::
 
 // at most about max_chars characters of the value, for error messages
 std::string json_excerpt(const nlohmann::json& v, std::size_t max_chars = 80);
+
+// the first key of object o that is not in keys (nullopt if none): strict loaders word the
+// message themselves (file, key path)
+inline std::optional<std::string> first_unknown_key(const nlohmann::json& o, std::initializer_list<const char*> keys) {
+  for (auto it = o.begin(); it != o.end(); ++it) {
+    bool known = false;
+    for (const char* k : keys) known = known || it.key() == k;
+    if (!known) return it.key();
+  }
+  return std::nullopt;
+}
 
 // The parse step of every strict loader: json_input_error's checks, then nlohmann's parse.
 // Throws Error("SOURCE: not accepted: ...") or Error("SOURCE: not valid JSON: ...")

@@ -15,6 +15,7 @@
 #include <stdexcept>
 
 #include "harness/command.h"
+#include "harness/json_limits.h"
 #include "harness/observation.h"
 #include "policies/agent_impl.h"
 
@@ -105,11 +106,8 @@ T typed(const std::string& path, const json& h, const std::string& key) {
 void only_keys(const std::string& path, const json& h, const std::string& key, std::initializer_list<const char*> keys) {
   const json& o = key.empty() ? h : field(path, h, key);
   if (!o.is_object()) fail(path, "field '" + key + "' must be an object");
-  for (auto it = o.begin(); it != o.end(); ++it) {
-    bool known = false;
-    for (const char* k : keys) known = known || it.key() == k;
-    if (!known) fail(path, "field '" + (key.empty() ? it.key() : key + "." + it.key()) + "': unknown key");
-  }
+  if (const auto k = harness::first_unknown_key(o, keys))
+    fail(path, "field '" + (key.empty() ? *k : key + "." + *k) + "': unknown key");
 }
 
 }  // namespace

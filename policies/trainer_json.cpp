@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "harness/json_limits.h"
 #include "policies/trainer.h"
 #include "policies/trainer_internal.h"
 
@@ -128,11 +129,7 @@ double real_field(const json& o, const std::string& key, const std::string& path
 }
 
 void only_keys(const json& o, std::initializer_list<const char*> keys, const std::string& path) {
-  for (auto it = o.begin(); it != o.end(); ++it) {
-    bool known = false;
-    for (const char* k : keys) known = known || it.key() == k;
-    if (!known) bad(path.empty() ? it.key() : path + "." + it.key(), "unknown key");
-  }
+  if (const auto k = harness::first_unknown_key(o, keys)) bad(path.empty() ? *k : path + "." + *k, "unknown key");
 }
 
 }  // namespace
