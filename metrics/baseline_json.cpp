@@ -16,7 +16,6 @@
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -34,13 +33,12 @@ constexpr int kVersion = 1;
 }
 
 void only_keys(const std::string& path, const std::string& where, const json& j,
-               const std::set<std::string>& allowed) {
-  for (auto it = j.begin(); it != j.end(); ++it)
-    if (!allowed.count(it.key())) {
-      std::string list;
-      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      fail(path, where + it.key(), "unknown key (allowed: " + list + ")");
-    }
+               std::initializer_list<const char*> allowed) {
+  if (const auto k = harness::first_unknown_key(j, allowed)) {
+    std::string list;
+    for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+    fail(path, where + *k, "unknown key (allowed: " + list + ")");
+  }
 }
 
 const json& need(const std::string& path, const std::string& where, const json& j,

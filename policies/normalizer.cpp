@@ -79,6 +79,12 @@ void Normalizer::set_state(double count, const Eigen::VectorXd& mean, const Eige
   constexpr double kFloatMax = std::numeric_limits<float>::max();
   if ((mean.array().abs() > kFloatMax).any() || (var.array() > kFloatMax).any())
     throw std::invalid_argument("normaliser: statistics beyond float's range (|x| > 3.4e38)");
+  // a rotating pair is normalised by a scaling of its plane (SPEC §4): statistics that
+  // shift it or scale its two rows apart would break the symmetry the network relies on
+  for (const auto& p : pairs_)
+    if (mean(p.x) != 0.0 || mean(p.y) != 0.0 || var(p.x) != var(p.y))
+      throw std::invalid_argument("normaliser: rows " + std::to_string(p.x) + " and " + std::to_string(p.y) +
+                                  " form a rotating pair and need mean 0 and one shared variance (SPEC §4)");
   count_ = count;
   mean_ = mean;
   var_ = var;

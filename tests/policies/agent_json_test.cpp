@@ -252,6 +252,13 @@ TEST(AgentJson, RefusesOtherVariantVersionCorruptionAndTruncation) {
   expect_refused(path, "field 'config.surprise': unknown key");
   edited("\"beta1\":", "\"gamma\":0,\"beta1\":");
   expect_refused(path, "field 'adam.gamma': unknown key");
+  // normaliser statistics that shift a rotating pair (rows 0, 1: p_rel's x-y) break SO(2)
+  const std::size_t mean0 = good.find("\"mean\":[");
+  ASSERT_NE(mean0, std::string::npos);
+  const std::string first = good.substr(mean0, good.find(',', mean0) + 1 - mean0);
+  ASSERT_EQ(first, "\"mean\":[0.0,");
+  edited(first, "\"mean\":[0.5,");
+  expect_refused(path, "field 'normalizer.actor': normaliser: rows 0 and 1 form a rotating pair");
   std::remove(path.c_str());
   expect_refused(path, "cannot open");
 }

@@ -77,6 +77,25 @@ TEST(Normalizer, IdentityBeforeUpdatesAndRefusesBadInput) {
   EXPECT_THROW(n.set_state(1, Eigen::VectorXd::Zero(3), Eigen::VectorXd::Constant(3, 1e39)),
                std::invalid_argument);
   n.set_state(1, Eigen::VectorXd::Constant(3, 3e38), Eigen::VectorXd::Ones(3));  // float's range
+  // a rotating pair's saved statistics must keep it a scaling of its plane (SPEC §4): a
+  // shifted or unevenly scaled pair (a forged or foreign file) is refused, naming its rows
+  Normalizer paired(3, {{0, 2}});
+  const Eigen::Vector3d var(2.0, 1.0, 2.0);
+  paired.set_state(5, Eigen::Vector3d(0.0, 0.7, 0.0), var);
+  EXPECT_EQ(paired.mean()(1), 0.7);
+  const auto refused = [&](const Eigen::Vector3d& mean, const Eigen::Vector3d& v) {
+    try {
+      paired.set_state(5, mean, v);
+      ADD_FAILURE() << "accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_STREQ(e.what(), "normaliser: rows 0 and 2 form a rotating pair and need mean 0 and one shared variance (SPEC §4)");
+    }
+  };
+  refused(Eigen::Vector3d(0.1, 0.7, 0.0), var);
+  refused(Eigen::Vector3d(0.0, 0.7, -0.1), var);
+  refused(Eigen::Vector3d(0.0, 0.7, 0.0), Eigen::Vector3d(2.0, 1.0, 2.5));
+  EXPECT_EQ(paired.mean()(1), 0.7);  // the refused states changed nothing
+  EXPECT_EQ(paired.var()(2), 2.0);
 }
 
 TEST(Normalizer, ConstantRowStaysBounded) {
