@@ -6,7 +6,8 @@
 // one is refused naming the file and key, with nothing written. Interruptions of a plain
 // run: SIGINT saves the policy and exits 1 naming the checkpoint; a run stopped before its
 // first checkpoint resumes by starting again; a crash between the two renames of the
-// checkpoint swap resumes from checkpoint.old. What --out and --resume refuse: a folder
+// checkpoint swap resumes from checkpoint.old; a resumed run takes the snapshot that fell due
+// between its checkpoint's last log row and the checkpoint. What --out and --resume refuse: a folder
 // holding other files, the working directory, a parent that is a file, a --config other
 // than the run's own or changed since its start, a run another gear train holds.
 #include <fcntl.h>
@@ -408,6 +409,30 @@ TEST_F(TrainStages, InterruptedRunsResume) {
   EXPECT_TRUE(slurp(b / "train_log.csv") == log);
 }
 
+
+// A resumed plain run takes a snapshot that fell due between the checkpoint's last log row
+// and the checkpoint: with log_every 3 and checkpoint_every 4 the snapshot at 3.5 of 7
+// iterations comes after row 3 and before the checkpoint at 4, and the run takes it at row 6.
+// Resuming from that checkpoint with the snapshots gone is the state a stop during
+// iterations 5-6 leaves; the resumed run must take it again, bit for bit.
+TEST_F(TrainStages, AResumedRunTakesTheSnapshotDueBeforeItsCheckpoint) {
+  json c = json::parse(slurp(kSrc + "/policies/configs/hover_smoke.json"));
+  c["checkpoint_every"] = 4;
+  c["log_every"] = 3;
+  std::ofstream(tmp / "plain.json") << c.dump(2);
+  const fs::path a = tmp / "a";
+  ASSERT_EQ(train(tmp / "plain.json", a, "--steps 28672 --snapshots 2").rc, 0);  // 7 iterations of 4096 steps
+  ASSERT_EQ(json::parse(slurp(a / "checkpoint/trainer.json")).at("iteration"), 4);
+  ASSERT_EQ(json::parse(slurp(a / "snapshots/snap1.json")).at("steps"), 6 * 4096);
+  const std::string snap1 = slurp(a / "snapshots/snap1.policy"), snap2 = slurp(a / "snapshots/snap2.policy");
+  fs::remove_all(a / "snapshots");
+  const GearRun r = gear("train --resume --out '" + a.string() + "'");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  ASSERT_TRUE(fs::exists(a / "snapshots/snap1.json")) << "the snapshot due before the checkpoint was not taken";
+  EXPECT_EQ(json::parse(slurp(a / "snapshots/snap1.json")).at("steps"), 6 * 4096);
+  EXPECT_TRUE(slurp(a / "snapshots/snap1.policy") == snap1);
+  EXPECT_TRUE(slurp(a / "snapshots/snap2.policy") == snap2);
+}
 
 TEST_F(TrainStages, RefusesAnOutOrAResumeThatWouldMixRuns) {
   const fs::path cfg = kSrc + "/policies/configs/hover_smoke.json";
