@@ -94,8 +94,9 @@ TEST(Normalizer, IdentityBeforeUpdatesAndRefusesBadInput) {
   refused(Eigen::Vector3d(0.1, 0.7, 0.0), var);
   refused(Eigen::Vector3d(0.0, 0.7, -0.1), var);
   refused(Eigen::Vector3d(0.0, 0.7, 0.0), Eigen::Vector3d(2.0, 1.0, 2.5));
-  EXPECT_EQ(paired.mean()(1), 0.7);  // the refused states changed nothing
-  EXPECT_EQ(paired.var()(2), 2.0);
+  // the refused states changed nothing: the state is still the accepted one
+  EXPECT_EQ(paired.mean(), Eigen::VectorXd(Eigen::Vector3d(0.0, 0.7, 0.0)));
+  EXPECT_EQ(paired.var(), Eigen::VectorXd(var));
 }
 
 TEST(Normalizer, ConstantRowStaysBounded) {
