@@ -308,6 +308,11 @@ double AgentImpl::apply_gradients(const std::vector<Workspace*>& ws, double lear
   return norm;
 }
 
+void AgentImpl::floor_log_std(double min_log_std) {
+  auto p = theta_.segment(log_std_offset(), nets_->head.params);
+  p = p.cwiseMax(static_cast<float>(min_log_std));
+}
+
 void AgentImpl::update_normalizer(const Eigen::Ref<const Eigen::MatrixXf>& actor_obs,
                                   const Eigen::Ref<const Eigen::MatrixXf>& critic_obs) {
   check_shape("Agent::update_normalizer", "actor_obs", actor_obs.rows(), actor_obs.cols(),

@@ -44,6 +44,12 @@ struct PpoConfig {
   // from the start a fresh policy learns to hover in place, which earns nothing on Flip but
   // never crashes, and stays there
   double termination_penalty_ramp = 0.0;
+  // floor of the action noise σ (ours, not the paper's; 0: off): after every optimiser step
+  // and before every rollout each log σ below log(min_action_std) is raised to it. The
+  // entropy bonus has no level it settles at (with a large entropy_coef σ grows without
+  // bound once the surrogate stops holding it); this holds σ at least here, whatever the
+  // objective's pull (docs/training.md, candidate 9)
+  double min_action_std = 0.0;
 };
 
 // level(progress) = start + (end − start) · min(1, progress / ramp_fraction), with

@@ -169,6 +169,7 @@ void read(Obj& root, TrainConfig& c) {
     o.number("reward_scale", p.reward_scale, 1e-12, kBig);
     o.number("termination_penalty", p.termination_penalty, 0.0, kBig);
     o.number("termination_penalty_ramp", p.termination_penalty_ramp, 0.0, 1.0);
+    o.number("min_action_std", p.min_action_std, 0.0, 10.0);
   });
   root.object("lr", [&](Obj& o) {
     std::string s;
@@ -337,7 +338,8 @@ std::string train_config_to_json_text(const TrainConfig& c) {
               {"normalize_value", p.normalize_value},
               {"reward_scale", p.reward_scale},
               {"termination_penalty", p.termination_penalty},
-              {"termination_penalty_ramp", p.termination_penalty_ramp}};
+              {"termination_penalty_ramp", p.termination_penalty_ramp},
+              {"min_action_std", p.min_action_std}};
   j["lr"] = {{"schedule", schedule_name(c.lr.schedule)}, {"initial", c.lr.initial},
              {"min", c.lr.min},  {"max", c.lr.max}, {"kl_target", c.lr.kl_target},
              {"factor", c.lr.factor}};

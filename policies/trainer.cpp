@@ -215,6 +215,8 @@ void Trainer::record_step(int t, int e0, int e1, ThreadBuffers& tb) {
 }
 
 void Trainer::rollout() {
+  // a stage that starts (or a run resumed) with σ below the floor samples at the floor
+  if (config_.ppo.min_action_std > 0) agent_->floor_log_std(std::log(config_.ppo.min_action_std));
   old_log_std_ = agent_->log_std();
   if (old_log_std_.size() != obs::kActionDim) {
     throw std::runtime_error("Trainer: agent log_std has " + std::to_string(old_log_std_.size()) +
@@ -414,6 +416,7 @@ void Trainer::update() {
                                  "(ppo.max_grad_norm) usually keeps it finite");
       }
       const double grad_norm = agent_->apply_gradients(ws, lr_, config_.ppo.max_grad_norm, over_ranks);
+      if (config_.ppo.min_action_std > 0) agent_->floor_log_std(std::log(config_.ppo.min_action_std));
       accum_->add_minibatch(sum, grad_norm, guide_loss);
       lr_ = next_learning_rate(config_.lr, lr_, sum.kl, progress);
     }

@@ -43,6 +43,7 @@ TEST(TrainConfig, RoundTripsEveryField) {
   c.ppo.reward_scale = 0.1;
   c.ppo.termination_penalty = 25.0;
   c.ppo.termination_penalty_ramp = 0.4;
+  c.ppo.min_action_std = 0.08;
   c.lr.schedule = LrSchedule::linear;
   c.lr.initial = 1e-3;
   c.lr.min = 1e-5;
@@ -73,6 +74,7 @@ TEST(TrainConfig, RoundTripsEveryField) {
   EXPECT_EQ(back.tasks.cmd[1].hi, 7.0);
   EXPECT_EQ(back.ppo.termination_penalty, 25.0);
   EXPECT_EQ(back.ppo.termination_penalty_ramp, 0.4);
+  EXPECT_EQ(back.ppo.min_action_std, 0.08);
   EXPECT_EQ(back.guide.coef, 7.0);
   EXPECT_EQ(back.guide.tasks[1], 0.25);
   EXPECT_TRUE(back.agent.mirror);

@@ -123,6 +123,29 @@ TEST(Trainer, GuidancePullsTheActorTowardsTheGeometricController) {
   for (const auto& r : v->log()) EXPECT_EQ(r.guide_loss, 0.0);
 }
 
+TEST(Trainer, ActionStdFloorHoldsSigmaAgainstTheObjective) {
+  // a negative entropy bonus pulls σ down every step; the floor holds it, from the first
+  // rollout of a policy that starts below it (a stage that begins under the floor)
+  TrainConfig c = tiny_config();
+  c.agent.init_log_std = std::log(0.05);
+  c.ppo.loss.entropy_coef = -1.0;
+  c.total_steps = 64 * 8 * 10;
+  TrainConfig off = c;
+  c.ppo.min_action_std = 0.1;
+  auto held = fresh(c), free = fresh(off);
+  while (!held->done()) held->iterate();
+  while (!free->done()) free->iterate();
+  ASSERT_EQ(held->log().size(), free->log().size());
+  EXPECT_NEAR(held->log().front().action_std, 0.1, 1e-6);
+  EXPECT_NEAR(free->log().front().action_std, 0.05, 1e-6);
+  for (const auto& r : held->log()) EXPECT_GE(r.action_std, 0.1 * (1 - 1e-6));
+  // without it the same objective takes σ further down
+  EXPECT_LT(free->log().back().action_std, 0.95 * free->log().front().action_std);
+  const Eigen::VectorXf ls = held->agent().log_std();
+  EXPECT_GE(ls.minCoeff(), float(std::log(0.1)) - 1e-6f);
+  EXPECT_NEAR(ls.minCoeff(), std::log(0.1), 1e-6) << "the floor binds: the objective pushes below it";
+}
+
 TEST(Trainer, SameSeedSameThreadsSameRows) {
   const TrainConfig c = tiny_config();
   auto a = fresh(c), b = fresh(c);
