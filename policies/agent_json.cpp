@@ -238,7 +238,8 @@ std::unique_ptr<Agent> load_agent(const std::string& path) {
     cfg.init_log_std = typed<double>(path, h, "config.init_log_std");
     // version 2 files have the key; version 1 files written between 1860c06 and f123b5a
     // (the mirror_h10 fine-tunes of docs/training.md) have it too, older ones none
-    cfg.mirror = version >= 2 ? typed<bool>(path, h, "config.mirror") : c.value("mirror", false);
+    // (a non-boolean value there is refused naming the field, as in version 2)
+    cfg.mirror = version >= 2 || c.contains("mirror") ? typed<bool>(path, h, "config.mirror") : false;
     // sizes are checked before anything is allocated: a forged header cannot ask for 2e9
     if (cfg.hidden < 1 || cfg.hidden > kMaxAgentWidth || cfg.film_hidden < 1 || cfg.film_hidden > kMaxAgentWidth ||
         cfg.layers < 1 || cfg.layers > kMaxAgentLayers)

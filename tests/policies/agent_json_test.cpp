@@ -201,6 +201,17 @@ TEST(AgentJson, RefusesOtherVariantVersionCorruptionAndTruncation) {
     write(path, typed);
     expect_refused(path, "field 'config.hidden' must be an integer");
   }
+  // a version-1 file's optional mirror flag of the wrong type ("mirror":false → "mirror":"no!",
+  // the same length) is named as well, not read as a default
+  {
+    std::string m = good;
+    const auto at = m.find("\"mirror\":false");
+    ASSERT_NE(at, std::string::npos);
+    m.replace(at + 9, 5, "\"no!\"");
+    resign(m);
+    write(path, m);
+    expect_refused(path, "field 'config.mirror' must be true or false");
+  }
   // non-finite Adam state, or a negative Adam step, with valid checksums
   {
     std::uint64_t hl = 0;
