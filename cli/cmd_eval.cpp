@@ -315,22 +315,32 @@ struct CheckArgs {
   bool update = false;
 };
 
-// shipped policies under the working directory (the repo root): policies/<name>/policy and
-// the campaign's policies/<name>/seed<S>/policy
+// shipped policies under the working directory (the repo root): policies/<name>/policy, a
+// campaign's policies/<variant>/seed<S>/policy, and those of a campaign whose policies_dir
+// is a folder of policies/ (policies/<dir>/<variant>/seed<S>/policy)
 std::vector<std::string> shipped_policies() {
   std::vector<std::string> out;
   std::error_code ec;
   if (!fs::is_directory("policies", ec)) return out;
-  for (const auto& d : fs::directory_iterator("policies", ec)) {
-    if (!d.is_directory()) continue;
-    if (fs::is_regular_file(d.path() / "policy")) out.push_back((d.path() / "policy").generic_string());
-    for (const auto& s : fs::directory_iterator(d.path(), ec)) {
+  const auto seed_runs = [&](const fs::path& variant_dir) {  // the seed<S>/policy files below it
+    bool any = false;
+    for (const auto& s : fs::directory_iterator(variant_dir, ec)) {
       const std::string name = s.path().filename().string();
       const bool seed_dir = name.size() > 4 && name.rfind("seed", 0) == 0 &&
                             name.find_first_not_of("0123456789", 4) == std::string::npos;
-      if (s.is_directory() && seed_dir && fs::is_regular_file(s.path() / "policy"))
+      if (s.is_directory() && seed_dir && fs::is_regular_file(s.path() / "policy")) {
         out.push_back((s.path() / "policy").generic_string());
+        any = true;
+      }
     }
+    return any;
+  };
+  for (const auto& d : fs::directory_iterator("policies", ec)) {
+    if (!d.is_directory()) continue;
+    if (fs::is_regular_file(d.path() / "policy")) out.push_back((d.path() / "policy").generic_string());
+    if (seed_runs(d.path())) continue;
+    for (const auto& v : fs::directory_iterator(d.path(), ec))
+      if (v.is_directory()) seed_runs(v.path());
   }
   std::sort(out.begin(), out.end());
   return out;

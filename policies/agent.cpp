@@ -308,9 +308,13 @@ double AgentImpl::apply_gradients(const std::vector<Workspace*>& ws, double lear
   return norm;
 }
 
-void AgentImpl::floor_log_std(double min_log_std) {
-  auto p = theta_.segment(log_std_offset(), nets_->head.params);
-  p = p.cwiseMax(static_cast<float>(min_log_std));
+void AgentImpl::floor_log_std(const Eigen::Ref<const Eigen::VectorXf>& min_log_std) {
+  check_shape("Agent::floor_log_std", "min_log_std", min_log_std.size(), 1, obs::kActionDim, 1);
+  const auto& map = nets_->head.param_of_action;
+  for (std::size_t i = 0; i < map.size(); ++i) {
+    float& p = theta_(log_std_offset() + map[i]);
+    p = std::max(p, min_log_std(static_cast<Eigen::Index>(i)));
+  }
 }
 
 void AgentImpl::update_normalizer(const Eigen::Ref<const Eigen::MatrixXf>& actor_obs,

@@ -97,9 +97,10 @@ class Agent {
   virtual double apply_gradients(const std::vector<Workspace*>& ws, double learning_rate,
                                  double max_grad_norm,
                                  const std::function<void(Eigen::VectorXf&)>& reduce = nullptr) = 0;
-  // raises every log-std parameter below min_log_std to it (a projection after the
-  // optimiser step: the trainer's ppo.min_action_std); the optimiser's moments are kept
-  virtual void floor_log_std(double min_log_std) = 0;
+  // raises each action's log-std parameter to at least min_log_std (kActionDim; a
+  // parameter shared by two actions takes the larger floor): a projection after the
+  // optimiser step, the trainer's ppo.min_action_std; the optimiser's moments are kept
+  virtual void floor_log_std(const Eigen::Ref<const Eigen::VectorXf>& min_log_std) = 0;
   // running mean/std from a batch of raw observations (SPEC §4: ρ₁ pairs keep zero mean
   // and one shared scale)
   virtual void update_normalizer(const Eigen::Ref<const Eigen::MatrixXf>& actor_obs,

@@ -44,7 +44,7 @@ class AgentImpl final : public Agent {
   double apply_gradients(const std::vector<Workspace*>& ws, double learning_rate,
                          double max_grad_norm,
                          const std::function<void(Eigen::VectorXf&)>& reduce = nullptr) override;
-  void floor_log_std(double min_log_std) override;
+  void floor_log_std(const Eigen::Ref<const Eigen::VectorXf>& min_log_std) override;
   void update_normalizer(const Eigen::Ref<const Eigen::MatrixXf>& actor_obs,
                          const Eigen::Ref<const Eigen::MatrixXf>& critic_obs) override;
   void save(const std::string& path) const override;

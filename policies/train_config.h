@@ -48,8 +48,12 @@ struct PpoConfig {
   // and before every rollout each log σ below log(min_action_std) is raised to it. The
   // entropy bonus has no level it settles at (with a large entropy_coef σ grows without
   // bound once the surrogate stops holding it); this holds σ at least here, whatever the
-  // objective's pull (docs/training.md, candidate 9)
-  double min_action_std = 0.0;
+  // objective's pull (docs/training.md, candidates 9-13). JSON: one number for all four
+  // actions, or {"thrust": f, "rates": r} (the collective thrust; the three body rates)
+  struct ActionStdFloor {
+    double thrust = 0.0, rates = 0.0;
+    bool on() const { return thrust > 0 || rates > 0; }
+  } min_action_std;
 };
 
 // level(progress) = start + (end − start) · min(1, progress / ramp_fraction), with

@@ -169,7 +169,16 @@ void read(Obj& root, TrainConfig& c) {
     o.number("reward_scale", p.reward_scale, 1e-12, kBig);
     o.number("termination_penalty", p.termination_penalty, 0.0, kBig);
     o.number("termination_penalty_ramp", p.termination_penalty_ramp, 0.0, 1.0);
-    o.number("min_action_std", p.min_action_std, 0.0, 10.0);
+    if (const json* v = o.find("min_action_std")) {  // a number, or {"thrust": f, "rates": r}
+      if (v->is_number()) {
+        p.min_action_std.thrust = p.min_action_std.rates = o.as_number(*v, o.key_path("min_action_std"), 0.0, 10.0);
+      } else {
+        Obj f(*v, o.key_path("min_action_std"), o.file());
+        f.number("thrust", p.min_action_std.thrust, 0.0, 10.0);
+        f.number("rates", p.min_action_std.rates, 0.0, 10.0);
+        f.finish();
+      }
+    }
   });
   root.object("lr", [&](Obj& o) {
     std::string s;
@@ -339,7 +348,9 @@ std::string train_config_to_json_text(const TrainConfig& c) {
               {"reward_scale", p.reward_scale},
               {"termination_penalty", p.termination_penalty},
               {"termination_penalty_ramp", p.termination_penalty_ramp},
-              {"min_action_std", p.min_action_std}};
+              {"min_action_std", p.min_action_std.thrust == p.min_action_std.rates
+                                     ? json(p.min_action_std.thrust)
+                                     : json{{"thrust", p.min_action_std.thrust}, {"rates", p.min_action_std.rates}}}};
   j["lr"] = {{"schedule", schedule_name(c.lr.schedule)}, {"initial", c.lr.initial},
              {"min", c.lr.min},  {"max", c.lr.max}, {"kl_target", c.lr.kl_target},
              {"factor", c.lr.factor}};

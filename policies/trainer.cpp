@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstring>
 #include <functional>
 #include <tuple>
@@ -67,6 +68,11 @@ Trainer::Trainer(const TrainConfig& config, std::unique_ptr<Agent> agent)
     throw std::invalid_argument("mpirun -np " + std::to_string(ranks_) + ": more ranks than ppo.n_envs (" +
                                 std::to_string(n_) + ")");
   std::tie(e_lo_, e_hi_) = split_range(n_, ranks_, rank_);
+  min_log_std_.resize(obs::kActionDim);
+  for (int i = 0; i < obs::kActionDim; ++i) {  // action 0 the collective thrust, 1-3 the body rates
+    const double floor = i == 0 ? config_.ppo.min_action_std.thrust : config_.ppo.min_action_std.rates;
+    min_log_std_(i) = floor > 0 ? static_cast<float>(std::log(floor)) : -std::numeric_limits<float>::infinity();
+  }
   const Eigen::Index b = static_cast<Eigen::Index>(n_) * t_len_;
   obs_actor_.resize(obs::kActorDim, b);
   obs_critic_.resize(obs::kCriticDim, b);
@@ -216,7 +222,7 @@ void Trainer::record_step(int t, int e0, int e1, ThreadBuffers& tb) {
 
 void Trainer::rollout() {
   // a stage that starts (or a run resumed) with σ below the floor samples at the floor
-  if (config_.ppo.min_action_std > 0) agent_->floor_log_std(std::log(config_.ppo.min_action_std));
+  if (config_.ppo.min_action_std.on()) agent_->floor_log_std(min_log_std_);
   old_log_std_ = agent_->log_std();
   if (old_log_std_.size() != obs::kActionDim) {
     throw std::runtime_error("Trainer: agent log_std has " + std::to_string(old_log_std_.size()) +
@@ -416,7 +422,7 @@ void Trainer::update() {
                                  "(ppo.max_grad_norm) usually keeps it finite");
       }
       const double grad_norm = agent_->apply_gradients(ws, lr_, config_.ppo.max_grad_norm, over_ranks);
-      if (config_.ppo.min_action_std > 0) agent_->floor_log_std(std::log(config_.ppo.min_action_std));
+      if (config_.ppo.min_action_std.on()) agent_->floor_log_std(min_log_std_);
       accum_->add_minibatch(sum, grad_norm, guide_loss);
       lr_ = next_learning_rate(config_.lr, lr_, sum.kl, progress);
     }

@@ -133,6 +133,7 @@ class Trainer {
   Eigen::MatrixXi task_;
   Eigen::VectorXf last_value_;
   Eigen::VectorXf old_log_std_;
+  Eigen::VectorXf min_log_std_;  // per action, log of ppo.min_action_std (−∞: no floor)
   std::vector<Rng> noise_rng_;  // per env
   std::vector<int> perm_;
   std::vector<std::unique_ptr<ThreadBuffers>> tb_;

@@ -399,6 +399,34 @@ TEST_F(Eval, LabelsNameTheRowsOfPoliciesOfOneVariant) {
   EXPECT_EQ(empty_out.out.find("env-steps/s"), std::string::npos) << empty_out.out;
 }
 
+// gear check evaluates every shipped policy: policies/<variant>/seed<S>/policy and those
+// of a campaign whose policies_dir is a folder of policies/ (policies/<dir>/<variant>/seed<S>);
+// one the baseline does not list yet is evaluated and named, not checked
+TEST_F(Eval, CheckFindsEveryShippedPolicyIncludingACampaignFolder) {
+  const fs::path root = tmp / "tree";
+  for (const char* dir : {"policies/mlp-film/seed9", "policies/next/mlp-multihead-film/seed4",
+                          "policies/mlp-film/base", "policies/configs"})
+    fs::create_directories(root / dir);
+  for (const char* dir : {"policies/mlp-film/seed9", "policies/next/mlp-multihead-film/seed4", "policies/mlp-film/base"})
+    fs::copy_file(kSrc + "/policies/mlp-multihead-film/seed1/policy", root / dir / "policy");
+  json sc = json::parse(slurp(kSrc + "/scenarios/smoke/hover.json"));
+  sc["episodes"] = 4;
+  std::ofstream(root / "hover.json") << sc.dump(2);
+  const json b = {{"format", "gear-baseline"},
+                  {"version", 1},
+                  {"scenarios", {(root / "hover.json").string()}},
+                  {"policies", {"geometric"}},
+                  {"entries",
+                   {{{"policy", "geometric"}, {"task", "hover"}, {"split", "all"}, {"episodes", 4}, {"successes", 0}}}}};
+  std::ofstream(root / "baseline.json") << b.dump(2);
+  const GearRun r = gear_with("cd '" + root.string() + "' && '" + kGear + "'",
+                              "check --baseline baseline.json --no-plots --out out");
+  EXPECT_EQ(r.rc, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("policies/mlp-film/seed9/policy: no baseline yet"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("policies/next/mlp-multihead-film/seed4/policy: no baseline yet"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("policies/mlp-film/base/policy"), std::string::npos) << r.out;  // not a campaign run
+}
+
 TEST_F(Eval, CheckPassesOnTheCommittedBaselineAndFailsBelowIt) {
   const std::string baseline = kSrc + "/reports/ci_baseline.json";
   GearRun r = gear("check --baseline '" + baseline + "' --no-plots --out '" + (tmp / "ok").string() + "'");

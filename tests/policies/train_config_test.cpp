@@ -43,7 +43,7 @@ TEST(TrainConfig, RoundTripsEveryField) {
   c.ppo.reward_scale = 0.1;
   c.ppo.termination_penalty = 25.0;
   c.ppo.termination_penalty_ramp = 0.4;
-  c.ppo.min_action_std = 0.08;
+  c.ppo.min_action_std = {0.08, 0.4};
   c.lr.schedule = LrSchedule::linear;
   c.lr.initial = 1e-3;
   c.lr.min = 1e-5;
@@ -74,7 +74,8 @@ TEST(TrainConfig, RoundTripsEveryField) {
   EXPECT_EQ(back.tasks.cmd[1].hi, 7.0);
   EXPECT_EQ(back.ppo.termination_penalty, 25.0);
   EXPECT_EQ(back.ppo.termination_penalty_ramp, 0.4);
-  EXPECT_EQ(back.ppo.min_action_std, 0.08);
+  EXPECT_EQ(back.ppo.min_action_std.thrust, 0.08);
+  EXPECT_EQ(back.ppo.min_action_std.rates, 0.4);
   EXPECT_EQ(back.guide.coef, 7.0);
   EXPECT_EQ(back.guide.tasks[1], 0.25);
   EXPECT_TRUE(back.agent.mirror);
@@ -156,6 +157,26 @@ TEST(TrainConfig, CurriculumWidensWithProgress) {
   EXPECT_DOUBLE_EQ(curriculum_level(c, 0.9), 1.0);
   c.ramp_fraction = 0.0;
   EXPECT_DOUBLE_EQ(curriculum_level(c, 0.0), 1.0);
+}
+
+TEST(TrainConfig, ActionStdFloorIsOneNumberOrThrustAndRates) {
+  const auto read = [](const std::string& text) { return train_config_from_json_text(text, "x.json"); };
+  EXPECT_FALSE(TrainConfig().ppo.min_action_std.on());  // off by default
+  const TrainConfig one = read(R"({"ppo": {"min_action_std": 0.5}})");
+  EXPECT_EQ(one.ppo.min_action_std.thrust, 0.5);
+  EXPECT_EQ(one.ppo.min_action_std.rates, 0.5);
+  EXPECT_NE(train_config_to_json_text(one).find("\"min_action_std\": 0.5"), std::string::npos);
+  const TrainConfig two = read(R"({"ppo": {"min_action_std": {"rates": 0.5}}})");
+  EXPECT_EQ(two.ppo.min_action_std.thrust, 0.0);
+  EXPECT_EQ(two.ppo.min_action_std.rates, 0.5);
+  EXPECT_TRUE(two.ppo.min_action_std.on());
+  EXPECT_NE(error_of(R"({"ppo": {"min_action_std": {"thrust": 0.3, "rate": 0.5}}})")
+                .find("cfg.json: ppo.min_action_std.rate: unknown key"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"ppo": {"min_action_std": -0.1}})").find("ppo.min_action_std: value -0.1 outside [0, 10]"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"ppo": {"min_action_std": [0.3, 0.5]}})").find("ppo.min_action_std: must be an object"),
+            std::string::npos);
 }
 
 TEST(TrainConfig, TerminationPenaltyRamp) {

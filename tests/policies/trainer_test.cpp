@@ -131,7 +131,7 @@ TEST(Trainer, ActionStdFloorHoldsSigmaAgainstTheObjective) {
   c.ppo.loss.entropy_coef = -1.0;
   c.total_steps = 64 * 8 * 10;
   TrainConfig off = c;
-  c.ppo.min_action_std = 0.1;
+  c.ppo.min_action_std = {0.1, 0.1};
   auto held = fresh(c), free = fresh(off);
   while (!held->done()) held->iterate();
   while (!free->done()) free->iterate();
@@ -144,6 +144,14 @@ TEST(Trainer, ActionStdFloorHoldsSigmaAgainstTheObjective) {
   const Eigen::VectorXf ls = held->agent().log_std();
   EXPECT_GE(ls.minCoeff(), float(std::log(0.1)) - 1e-6f);
   EXPECT_NEAR(ls.minCoeff(), std::log(0.1), 1e-6) << "the floor binds: the objective pushes below it";
+  // the thrust and the body rates apart: each action held at its own floor
+  TrainConfig split = c;
+  split.ppo.min_action_std = {0.08, 0.2};
+  auto two = fresh(split);
+  while (!two->done()) two->iterate();
+  const Eigen::VectorXf l2 = two->agent().log_std();
+  EXPECT_NEAR(l2(0), std::log(0.08), 1e-6);
+  for (int i = 1; i < 4; ++i) EXPECT_NEAR(l2(i), std::log(0.2), 1e-6) << "action " << i;
 }
 
 TEST(Trainer, SameSeedSameThreadsSameRows) {
