@@ -170,13 +170,16 @@ void read(Obj& root, TrainConfig& c) {
     o.number("termination_penalty", p.termination_penalty, 0.0, kBig);
     o.number("termination_penalty_ramp", p.termination_penalty_ramp, 0.0, 1.0);
     if (const json* v = o.find("min_action_std")) {  // a number, or {"thrust": f, "rates": r}
+      const std::string where = o.key_path("min_action_std");
       if (v->is_number()) {
-        p.min_action_std.thrust = p.min_action_std.rates = o.as_number(*v, o.key_path("min_action_std"), 0.0, 10.0);
-      } else {
-        Obj f(*v, o.key_path("min_action_std"), o.file());
-        f.number("thrust", p.min_action_std.thrust, 0.0, 10.0);
-        f.number("rates", p.min_action_std.rates, 0.0, 10.0);
+        p.min_action_std.thrust = p.min_action_std.rates = o.as_number(*v, where, 0.0, 2.0);
+      } else if (v->is_object()) {
+        Obj f(*v, where, o.file());
+        f.number("thrust", p.min_action_std.thrust, 0.0, 2.0);
+        f.number("rates", p.min_action_std.rates, 0.0, 2.0);
         f.finish();
+      } else {
+        o.fail(where, "must be a number or {\"thrust\": f, \"rates\": r}, got " + harness::json_excerpt(*v));
       }
     }
   });
@@ -347,10 +350,12 @@ std::string train_config_to_json_text(const TrainConfig& c) {
               {"normalize_value", p.normalize_value},
               {"reward_scale", p.reward_scale},
               {"termination_penalty", p.termination_penalty},
-              {"termination_penalty_ramp", p.termination_penalty_ramp},
-              {"min_action_std", p.min_action_std.thrust == p.min_action_std.rates
-                                     ? json(p.min_action_std.thrust)
-                                     : json{{"thrust", p.min_action_std.thrust}, {"rates", p.min_action_std.rates}}}};
+              {"termination_penalty_ramp", p.termination_penalty_ramp}};
+  // written only when on (a run without it renders as before the option existed, so its
+  // checkpoints and campaign records still compare equal), and then always as the object,
+  // so that a stage's {"rates": r} merges over the shared thrust floor instead of replacing it
+  if (p.min_action_std.on())
+    j["ppo"]["min_action_std"] = {{"thrust", p.min_action_std.thrust}, {"rates", p.min_action_std.rates}};
   j["lr"] = {{"schedule", schedule_name(c.lr.schedule)}, {"initial", c.lr.initial},
              {"min", c.lr.min},  {"max", c.lr.max}, {"kl_target", c.lr.kl_target},
              {"factor", c.lr.factor}};

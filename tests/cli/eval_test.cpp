@@ -405,9 +405,10 @@ TEST_F(Eval, LabelsNameTheRowsOfPoliciesOfOneVariant) {
 TEST_F(Eval, CheckFindsEveryShippedPolicyIncludingACampaignFolder) {
   const fs::path root = tmp / "tree";
   for (const char* dir : {"policies/mlp-film/seed9", "policies/next/mlp-multihead-film/seed4",
-                          "policies/mlp-film/base", "policies/configs"})
+                          "policies/mlp-film/base/seed1", "policies/configs"})
     fs::create_directories(root / dir);
-  for (const char* dir : {"policies/mlp-film/seed9", "policies/next/mlp-multihead-film/seed4", "policies/mlp-film/base"})
+  for (const char* dir :
+       {"policies/mlp-film/seed9", "policies/next/mlp-multihead-film/seed4", "policies/mlp-film/base/seed1"})
     fs::copy_file(kSrc + "/policies/mlp-multihead-film/seed1/policy", root / dir / "policy");
   json sc = json::parse(slurp(kSrc + "/scenarios/smoke/hover.json"));
   sc["episodes"] = 4;
@@ -424,7 +425,8 @@ TEST_F(Eval, CheckFindsEveryShippedPolicyIncludingACampaignFolder) {
   EXPECT_EQ(r.rc, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("policies/mlp-film/seed9/policy: no baseline yet"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("policies/next/mlp-multihead-film/seed4/policy: no baseline yet"), std::string::npos) << r.out;
-  EXPECT_EQ(r.out.find("policies/mlp-film/base/policy"), std::string::npos) << r.out;  // not a campaign run
+  // a variant folder's other sub-folders are not campaign folders
+  EXPECT_EQ(r.out.find("policies/mlp-film/base/seed1/policy"), std::string::npos) << r.out;
 }
 
 TEST_F(Eval, CheckPassesOnTheCommittedBaselineAndFailsBelowIt) {

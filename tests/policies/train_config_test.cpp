@@ -165,7 +165,9 @@ TEST(TrainConfig, ActionStdFloorIsOneNumberOrThrustAndRates) {
   const TrainConfig one = read(R"({"ppo": {"min_action_std": 0.5}})");
   EXPECT_EQ(one.ppo.min_action_std.thrust, 0.5);
   EXPECT_EQ(one.ppo.min_action_std.rates, 0.5);
-  EXPECT_NE(train_config_to_json_text(one).find("\"min_action_std\": 0.5"), std::string::npos);
+  EXPECT_EQ(read(train_config_to_json_text(one)).ppo.min_action_std.thrust, 0.5);
+  // off: not written at all (runs without it render as before the option existed)
+  EXPECT_EQ(train_config_to_json_text(TrainConfig()).find("min_action_std"), std::string::npos);
   const TrainConfig two = read(R"({"ppo": {"min_action_std": {"rates": 0.5}}})");
   EXPECT_EQ(two.ppo.min_action_std.thrust, 0.0);
   EXPECT_EQ(two.ppo.min_action_std.rates, 0.5);
@@ -173,9 +175,10 @@ TEST(TrainConfig, ActionStdFloorIsOneNumberOrThrustAndRates) {
   EXPECT_NE(error_of(R"({"ppo": {"min_action_std": {"thrust": 0.3, "rate": 0.5}}})")
                 .find("cfg.json: ppo.min_action_std.rate: unknown key"),
             std::string::npos);
-  EXPECT_NE(error_of(R"({"ppo": {"min_action_std": -0.1}})").find("ppo.min_action_std: value -0.1 outside [0, 10]"),
+  EXPECT_NE(error_of(R"({"ppo": {"min_action_std": -0.1}})").find("ppo.min_action_std: value -0.1 outside [0, 2]"),
             std::string::npos);
-  EXPECT_NE(error_of(R"({"ppo": {"min_action_std": [0.3, 0.5]}})").find("ppo.min_action_std: must be an object"),
+  EXPECT_NE(error_of(R"({"ppo": {"min_action_std": [0.3, 0.5]}})")
+                .find("cfg.json: ppo.min_action_std: must be a number or {\"thrust\": f, \"rates\": r}, got [0.3,0.5]"),
             std::string::npos);
 }
 

@@ -67,6 +67,23 @@ TEST(TrainRecipe, StagesOverrideTheSharedKeys) {
   EXPECT_NE(b.seed, 5u);
 }
 
+// a stage's partial action-noise floor merges over the shared one (it does not reset the
+// group it leaves out)
+TEST(TrainRecipe, AStagesPartialActionStdFloorKeepsTheSharedOne) {
+  const TrainRecipe r = train_recipe_from_json_text(R"({
+    "ppo": {"min_action_std": 0.3},
+    "stages": [{"name": "a", "total_steps": 1000},
+               {"name": "b", "total_steps": 1000, "ppo": {"min_action_std": {"rates": 0.5}}},
+               {"name": "c", "total_steps": 1000, "ppo": {"min_action_std": 0}}]})",
+                                                    "r");
+  ASSERT_EQ(r.stages.size(), 3u);
+  EXPECT_EQ(r.stages[0].config.ppo.min_action_std.thrust, 0.3);
+  EXPECT_EQ(r.stages[0].config.ppo.min_action_std.rates, 0.3);
+  EXPECT_EQ(r.stages[1].config.ppo.min_action_std.thrust, 0.3);
+  EXPECT_EQ(r.stages[1].config.ppo.min_action_std.rates, 0.5);
+  EXPECT_FALSE(r.stages[2].config.ppo.min_action_std.on());
+}
+
 TEST(TrainRecipe, StageSeedsDifferAcrossRunsAndStages) {
   std::set<std::uint64_t> seen;
   for (std::uint64_t s = 0; s < 20; ++s)
