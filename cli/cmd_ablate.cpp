@@ -80,8 +80,11 @@ std::string training_mismatch(const policies::Campaign& c, const policies::Campa
   const json want = stage_records(recipe);
   if (rec.at("stages").size() != want.size()) return "other stages";
   for (std::size_t i = 0; i < want.size(); ++i) {
-    if (rec["stages"][i].at("name") != want[i].at("name") ||
-        rec["stages"][i].at("train_config") != want[i].at("train_config"))
+    // compared as this build writes them (a run recorded by an earlier build still matches)
+    const json had = json::parse(policies::canonical_train_config_text(
+        rec["stages"][i].at("train_config").dump(),
+        (work / "config.json").string() + " stages[" + std::to_string(i) + "].train_config"));
+    if (rec["stages"][i].at("name") != want[i].at("name") || had != want[i].at("train_config"))
       return "other stages";
   }
   if (recipe.select.on) {

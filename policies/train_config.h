@@ -128,5 +128,9 @@ std::string read_train_config_text(const std::string& path);
 TrainConfig train_config_from_json_text(const std::string& text, const std::string& source,
                                         const std::string& key_prefix = "");
 std::string train_config_to_json_text(const TrainConfig& c);
+// a written config as this build writes it (read strictly, then written again), so that two
+// renderings of one config compare equal whichever build wrote them (a key this build
+// omits at its default, a number it writes as an object); throws as the reader does
+std::string canonical_train_config_text(const std::string& text, const std::string& source);
 
 }  // namespace gear::policies

@@ -326,6 +326,10 @@ TrainConfig load_train_config(const std::string& path) {
   return train_config_from_json_text(read_train_config_text(path), path);
 }
 
+std::string canonical_train_config_text(const std::string& text, const std::string& source) {
+  return train_config_to_json_text(train_config_from_json_text(text, source));
+}
+
 std::string train_config_to_json_text(const TrainConfig& c) {
   json j;
   j["seed"] = c.seed;

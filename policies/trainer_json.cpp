@@ -195,7 +195,7 @@ std::unique_ptr<Trainer> Trainer::resume(const TrainConfig& config, const std::s
     }
     // the run's config must be the one the checkpoint was made with (total_steps may grow)
     const std::string diff = first_difference(comparable_config(config), [&] {
-      json c = j.at("config");
+      json c = json::parse(canonical_train_config_text(j.at("config").dump(), "config"));
       c.erase("total_steps");
       return c;
     }());

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <string>
 
 namespace gear::policies {
@@ -175,6 +177,14 @@ TEST(TrainConfig, ActionStdFloorIsOneNumberOrThrustAndRates) {
   EXPECT_NE(error_of(R"({"ppo": {"min_action_std": {"thrust": 0.3, "rate": 0.5}}})")
                 .find("cfg.json: ppo.min_action_std.rate: unknown key"),
             std::string::npos);
+  // an earlier build's rendering of the same config ("min_action_std": 0, or a number where
+  // this build writes the object) is the same config as this build writes it
+  const std::string off = train_config_to_json_text(TrainConfig());
+  nlohmann::json old = nlohmann::json::parse(off);
+  old["ppo"]["min_action_std"] = 0;
+  EXPECT_EQ(canonical_train_config_text(old.dump(), "old.json"), off);
+  old["ppo"]["min_action_std"] = 0.5;
+  EXPECT_EQ(canonical_train_config_text(old.dump(), "old.json"), train_config_to_json_text(one));
   EXPECT_NE(error_of(R"({"ppo": {"min_action_std": -0.1}})").find("ppo.min_action_std: value -0.1 outside [0, 2]"),
             std::string::npos);
   EXPECT_NE(error_of(R"({"ppo": {"min_action_std": [0.3, 0.5]}})")

@@ -208,6 +208,19 @@ TEST(Trainer, ResumeGivesTheUninterruptedRows) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("ppo.epochs"), std::string::npos) << e.what();
   }
+
+  // a checkpoint written by an earlier build renders the same config otherwise (here a
+  // floor that is off written out as "min_action_std": 0): it is the same config and resumes
+  {
+    const std::string file = dir + "/trainer.json";
+    std::ifstream in(file);
+    nlohmann::json j = nlohmann::json::parse(in);
+    in.close();
+    ASSERT_FALSE(j["config"]["ppo"].contains("min_action_std"));
+    j["config"]["ppo"]["min_action_std"] = 0;
+    std::ofstream(file) << j.dump();
+    EXPECT_EQ(Trainer::resume(c, dir)->iteration(), 2);
+  }
   std::filesystem::remove_all(dir);
 }
 
