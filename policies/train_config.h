@@ -48,7 +48,7 @@ struct PpoConfig {
   // and before every rollout each log σ below log(min_action_std) is raised to it. The
   // entropy bonus has no level it settles at (with a large entropy_coef σ grows without
   // bound once the surrogate stops holding it); this holds σ at least here, whatever the
-  // objective's pull (docs/training.md, candidates 9-13). JSON: one number for all four
+  // objective's pull (docs/training.md, candidates 9-14). JSON: one number for all four
   // actions, or {"thrust": f, "rates": r} (the collective thrust; the three body rates)
   struct ActionStdFloor {
     double thrust = 0.0, rates = 0.0;
