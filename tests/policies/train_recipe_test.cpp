@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <set>
 #include <string>
 
@@ -142,12 +143,21 @@ TEST(TrainRecipe, RefusesMalformedRecipesNamingTheKey) {
   }
 }
 
+// Every config committed under policies/configs/ loads through the strict loader; each
+// recipe_*.json is a staged recipe of at least two stages.
 TEST(TrainRecipe, ShippedRecipesLoad) {
-  for (const char* f : {"recipe_e2.json", "recipe_short.json", "recipe_short_select.json", "recipe_shipped.json"}) {
-    const TrainRecipe r = load_train_recipe(std::string(GEAR_SOURCE_DIR) + "/policies/configs/" + f);
-    EXPECT_TRUE(r.staged) << f;
-    EXPECT_GE(r.stages.size(), 2u) << f;
+  int recipes = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(GEAR_SOURCE_DIR) + "/policies/configs")) {
+    const std::string name = e.path().filename().string();
+    if (e.path().extension() != ".json") continue;
+    TrainRecipe r;
+    ASSERT_NO_THROW(r = load_train_recipe(e.path().string())) << name;
+    if (name.rfind("recipe_", 0) != 0) continue;
+    ++recipes;
+    EXPECT_TRUE(r.staged) << name;
+    EXPECT_GE(r.stages.size(), 2u) << name;
   }
+  EXPECT_GE(recipes, 4);
 }
 
 }  // namespace
