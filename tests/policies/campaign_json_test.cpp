@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <map>
 #include <string>
 
 #include "policies/campaign.h"
@@ -44,12 +45,28 @@ class CampaignJson : public ::testing::Test {
   fs::path dir_;
 };
 
-TEST_F(CampaignJson, ShippedCampaignLoadsWithTheTenVariants) {
-  const Campaign c = load_campaign("campaigns/table1.json");
-  EXPECT_GE(c.variants.size(), 10u);
-  EXPECT_GE(c.seeds.size(), 2u);
-  EXPECT_EQ(c.suite.size(), 4u);
-  EXPECT_EQ(c.sha256.size(), 64u);
+// every committed campaign loads; the Table I ones (table1*.json) name the ten variants;
+// two campaigns that publish into one folder train with one recipe, so that neither
+// replaces the other's runs with runs of another recipe
+TEST_F(CampaignJson, ShippedCampaignsLoadAndShareFoldersOnlyWithOneRecipe) {
+  std::map<std::string, std::string> recipe_of_policies_dir, recipe_of_work_dir;
+  int tables = 0;
+  for (const auto& e : fs::directory_iterator("campaigns")) {
+    if (e.path().extension() != ".json") continue;
+    const Campaign c = load_campaign(e.path().string());
+    EXPECT_GE(c.seeds.size(), 2u) << e.path();
+    EXPECT_EQ(c.suite.size(), 4u) << e.path();
+    EXPECT_EQ(c.sha256.size(), 64u) << e.path();
+    if (e.path().filename().string().rfind("table1", 0) == 0) {
+      ++tables;
+      EXPECT_GE(c.variants.size(), 10u) << e.path();
+    }
+    const auto p = recipe_of_policies_dir.emplace(c.policies_dir, c.recipe).first;
+    EXPECT_EQ(p->second, c.recipe) << e.path() << " publishes into " << c.policies_dir;
+    const auto w = recipe_of_work_dir.emplace(c.work_dir, c.recipe).first;
+    EXPECT_EQ(w->second, c.recipe) << e.path() << " works in " << c.work_dir;
+  }
+  EXPECT_GE(tables, 1);
 }
 
 TEST_F(CampaignJson, RunsAreSeedMajorAndLandPerVariantAndSeed) {
