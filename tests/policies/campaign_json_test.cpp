@@ -1,4 +1,4 @@
-// Tests of policies/campaign_json.cpp: the shipped campaign loads; runs are seed-major and
+// Tests of policies/campaign_json.cpp: every committed campaign loads; runs are seed-major and
 // land where the docs say; every malformed campaign is refused naming the file and key.
 #include <gtest/gtest.h>
 #include <unistd.h>
