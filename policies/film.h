@@ -2,8 +2,17 @@
 // generator maps the command c through one tanh hidden layer to [Δγ; β] for every
 // modulated feature; its output layer starts at zero, so a fresh FiLM is the identity and
 // training starts from the unconditioned backbone.
+//
+// The generator sees the command rows only, and a batch repeats them: an env's command is
+// fixed for its episode (Roll's changes once per turn), so a PPO minibatch holds each env
+// several times, and every Hover column carries the same command. forward() therefore
+// runs the generator once per distinct column (bitwise equal) and copies the result out;
+// backward() sums the columns' gradients per distinct column first. Both are exact
+// rewrites of the per-column computation (the sums regroup, so the last bits of the
+// weight gradients differ from a per-column pass).
 #pragma once
 #include <string>
+#include <vector>
 
 #include "policies/layers.h"
 
@@ -20,9 +29,13 @@ struct FilmGenerator {
   Dense<T> l1, l2;
 
   struct Cache {
-    Mat<T> h;   // tanh hidden
-    Mat<T> g;   // generated [Δγ; β], out_dim × B
-    Mat<T> dh;  // backward scratch
+    std::vector<int> col;  // column j of c equals distinct column col[j]
+    Eigen::Index distinct = 0;  // distinct columns of c
+    Mat<T> cu;             // them, in order of first appearance, then padding (film.cpp)
+    Mat<T> h;              // tanh hidden, per distinct column
+    Mat<T> gu;             // [Δγ; β] per distinct column
+    Mat<T> g;              // generated [Δγ; β] per column of c, out_dim × B
+    Mat<T> dgu, dh, hc;    // backward scratch
   };
 
   FilmGenerator() = default;
@@ -32,6 +45,7 @@ struct FilmGenerator {
   void init(T* theta, Rng& rng) const;
   void forward(const T* theta, const CRef<T>& c, Cache& cache) const;
   // dg: dL/d[Δγ; β] (out_dim × B); accumulates parameter gradients; writes dL/dc if asked
+  // (that one is per column, so asking for it runs the generator's backward on every column)
   void backward(const T* theta, const CRef<T>& c, const CRef<T>& dg, Cache& cache, T* grad,
                 Mat<T>* dc) const;
   // appends the generator on graph node c; returns the [Δγ; β] node

@@ -1,5 +1,6 @@
-// Tests of policies/film.cpp: FiLM starts as the identity, and the generator and the
-// modulation match central finite differences (double).
+// Tests of policies/film.cpp: FiLM starts as the identity, the generator and the
+// modulation match central finite differences (double), and a batch that repeats commands
+// gives what its columns give one by one.
 #include "policies/film.h"
 
 #include <gtest/gtest.h>
@@ -64,6 +65,75 @@ TEST(Film, GradientsMatchFiniteDifferences) {
                       return loss();
                     }),
                     "command");
+}
+
+// a batch whose commands repeat (as a PPO minibatch's do): the generator runs on the
+// distinct columns only, and its outputs and gradients are those of the columns taken one
+// at a time
+TEST(Film, RepeatedCommandsMatchColumnByColumn) {
+  Rng rng(3);
+  ParamLayout L;
+  const int F = 6, B = 9;
+  FilmGenerator<double> gen(L, "film", 5, 7, 2 * F);
+  Vec<double> theta(L.size());
+  gen.init(theta.data(), rng);
+  for (Eigen::Index i = 0; i < theta.size(); ++i) theta(i) += 0.3 * rng.normal();
+  const Mat<double> distinct = randn(5, 3, rng);
+  const int pick[B] = {0, 1, 0, 2, 2, 0, 1, 0, 2};
+  Mat<double> cmd(5, B);
+  for (int j = 0; j < B; ++j) cmd.col(j) = distinct.col(pick[j]);
+  const Mat<double> dg = randn(2 * F, B, rng);
+
+  typename FilmGenerator<double>::Cache c;
+  gen.forward(theta.data(), cmd, c);
+  EXPECT_EQ(c.distinct, 3);
+  Vec<double> g_batch = Vec<double>::Zero(theta.size());
+  gen.backward(theta.data(), cmd, dg, c, g_batch.data(), nullptr);
+  Vec<double> g_dc = Vec<double>::Zero(theta.size());  // asking for dL/dc: per-column path
+  Mat<double> dc;
+  gen.backward(theta.data(), cmd, dg, c, g_dc.data(), &dc);
+  ASSERT_EQ(dc.cols(), B);
+
+  Vec<double> g_cols = Vec<double>::Zero(theta.size());
+  for (int j = 0; j < B; ++j) {
+    typename FilmGenerator<double>::Cache one;
+    gen.forward(theta.data(), cmd.col(j), one);
+    EXPECT_LT((one.g.col(0) - c.g.col(j)).norm(), 1e-12) << "column " << j;
+    Mat<double> dc_j;
+    gen.backward(theta.data(), cmd.col(j), dg.col(j), one, g_cols.data(), &dc_j);
+    EXPECT_LT((dc_j.col(0) - dc.col(j)).norm(), 1e-12 * dc_j.norm()) << "column " << j;
+  }
+  EXPECT_GT(g_cols.norm(), 1e-6);
+  EXPECT_LT((g_batch - g_cols).norm(), 1e-12 * g_cols.norm());
+  EXPECT_LT((g_dc - g_cols).norm(), 1e-12 * g_cols.norm());
+}
+
+
+// in float, as the agent runs: a column's generated [Δγ; β] is bitwise the same whatever
+// else its batch holds (how many distinct commands, and where it sits), for the widths the
+// variants use and ragged ones, so evaluation does not depend on how episodes are split
+TEST(Film, ColumnOutputDoesNotDependOnItsBatch) {
+  for (const int out : {2 * 128 * 2, 2 * 27, 2 * 40, 2 * 9, 100}) {
+    Rng rng(4);
+    ParamLayout L;
+    FilmGenerator<float> gen(L, "film", 5, 64, out);
+    Vec<float> theta(L.size());
+    for (Eigen::Index i = 0; i < theta.size(); ++i) theta(i) = static_cast<float>(0.3 * rng.normal());
+    const Mat<float> all = randn(5, 11, rng).cast<float>();
+    typename FilmGenerator<float>::Cache full;
+    gen.forward(theta.data(), all, full);
+    for (int n = 1; n <= 11; ++n) {
+      // the last n columns, the first of them repeated
+      Mat<float> part(5, n + 1);
+      part.leftCols(n) = all.rightCols(n);
+      part.col(n) = all.col(11 - n);
+      typename FilmGenerator<float>::Cache c;
+      gen.forward(theta.data(), part, c);
+      for (int j = 0; j < n; ++j)
+        EXPECT_TRUE(c.g.col(j) == full.g.col(11 - n + j)) << "out " << out << ", n " << n << ", column " << j;
+      EXPECT_TRUE(c.g.col(n) == c.g.col(0));
+    }
+  }
 }
 
 }  // namespace
