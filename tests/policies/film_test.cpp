@@ -14,6 +14,14 @@ using testing::expect_close_grad;
 using testing::numeric_grad;
 using testing::randn;
 
+// initialised, then every parameter moved (a fresh output layer is all zero)
+Vec<double> trained_like(const FilmGenerator<double>& gen, const ParamLayout& L, Rng& rng) {
+  Vec<double> theta(L.size());
+  gen.init(theta.data(), rng);
+  for (Eigen::Index i = 0; i < theta.size(); ++i) theta(i) += 0.3 * rng.normal();
+  return theta;
+}
+
 TEST(Film, FreshGeneratorIsIdentity) {
   Rng rng(1);
   ParamLayout L;
@@ -35,9 +43,7 @@ TEST(Film, GradientsMatchFiniteDifferences) {
   ParamLayout L;
   const int F = 6, B = 3;
   FilmGenerator<double> gen(L, "film", 5, 7, 2 * F);
-  Vec<double> theta(L.size());
-  gen.init(theta.data(), rng);
-  for (Eigen::Index i = 0; i < theta.size(); ++i) theta(i) += 0.3 * rng.normal();
+  Vec<double> theta = trained_like(gen, L, rng);
   Mat<double> cmd = randn(5, B, rng), x = randn(F, B, rng), w = randn(F, B, rng);
   typename FilmGenerator<double>::Cache c;
   Mat<double> y(F, B);
@@ -75,9 +81,7 @@ TEST(Film, RepeatedCommandsMatchColumnByColumn) {
   ParamLayout L;
   const int F = 6, B = 9;
   FilmGenerator<double> gen(L, "film", 5, 7, 2 * F);
-  Vec<double> theta(L.size());
-  gen.init(theta.data(), rng);
-  for (Eigen::Index i = 0; i < theta.size(); ++i) theta(i) += 0.3 * rng.normal();
+  const Vec<double> theta = trained_like(gen, L, rng);
   const Mat<double> distinct = randn(5, 3, rng);
   const int pick[B] = {0, 1, 0, 2, 2, 0, 1, 0, 2};
   Mat<double> cmd(5, B);
