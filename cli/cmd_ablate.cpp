@@ -229,14 +229,31 @@ std::string training_md(const policies::Campaign& c, const policies::CampaignRun
   if (fs::exists(work / "selection.json")) {
     const json sel = json::parse(read_text(work / "selection.json"));
     const json& ch = sel.at("chosen");
-    std::snprintf(buf, sizeof buf,
-                  "- Selection (the recipe's `select`, `selection.json`): %s of %zu candidates, mean success %.2f %% "
-                  "on %zu scenarios at %d episodes each (%.0f s of evaluation).\n",
-                  ch.at("policy") == "final" ? "the final policy" : ("snapshot " + ch.at("k").dump()).c_str(),
-                  sel.at("candidates").size(), 100 * ch.at("mean_success").get<double>(),
-                  sel.at("select").at("scenarios").size(), sel.at("select").at("episodes").get<int>(),
-                  sel.at("eval_seconds").get<double>());
-    md << buf;
+    const json& cands = sel.at("candidates");
+    std::string chosen = ch.at("policy") == "final" ? "the final policy" : "snapshot " + ch.at("k").dump();
+    for (const json& k : cands)
+      if (k.value("k", -1) == ch.value("k", -2) && k.contains("steps")) {
+        std::snprintf(buf, sizeof buf, " (%lld steps)", k["steps"].get<long long>());
+        chosen += buf;
+      }
+    std::string among;  // "snapshots 4–9 and the final policy"
+    std::vector<int> snaps;
+    bool final_one = false;
+    for (const json& k : cands) {
+      if (k.value("policy", "") == "final") final_one = true;
+      else snaps.push_back(k.value("k", 0));
+    }
+    if (!snaps.empty())
+      among = snaps.size() == 1 ? "snapshot " + std::to_string(snaps[0])
+                                : "snapshots " + std::to_string(snaps.front()) + "–" + std::to_string(snaps.back());
+    if (final_one) among += among.empty() ? "the final policy" : " and the final policy";
+    const std::string of = cands.size() == 1 ? "the only candidate"
+                                             : "the best of " + std::to_string(cands.size()) + " candidates (" + among + ")";
+    std::snprintf(buf, sizeof buf, "%.2f", 100 * ch.at("mean_success").get<double>());
+    md << "- Selection (the recipe's `select`, `selection.json`): " << chosen << ", " << of << ", mean success " << buf
+       << " % on " << sel.at("select").at("scenarios").size() << " scenarios at "
+       << sel.at("select").at("episodes").get<int>() << " episodes each ("
+       << std::lround(sel.at("eval_seconds").get<double>()) << " s of evaluation).\n";
   }
   if (rec.contains("recipe_changed")) {
     md << "- Trained with `" << rec["recipe_changed"][0].at("from").get<std::string>()

@@ -149,6 +149,14 @@ TEST_F(Ablate, ARecipeChangeKeepsTheSameTrainingAndRetrainsTheRest) {
   EXPECT_NE(re.out.find(w2.string() + " is not a run of"), std::string::npos) << re.out;
   EXPECT_NE(re.out.find("(snapshots missing): starting again"), std::string::npos) << re.out;
   EXPECT_TRUE(fs::exists(w2 / "selection.json"));
+  // TRAINING.md names the chosen candidate, its steps and what it was chosen among (here the
+  // tune stage is too short for a snapshot: the final policy alone)
+  const json sel = json::parse(slurp(w2 / "selection.json"));
+  ASSERT_EQ(sel.at("candidates").size(), 1u);
+  const std::string md2 = slurp(tmp / "policies/emlp-multihead-film/seed1/TRAINING.md");
+  EXPECT_NE(md2.find("`selection.json`): the final policy (" + sel["candidates"][0].at("steps").dump() +
+                     " steps), the only candidate, mean success"),
+            std::string::npos) << md2;
   EXPECT_FALSE(json::parse(slurp(w2 / "config.json")).contains("recipe_changed"));  // trained again
   EXPECT_EQ(json::parse(slurp(w2 / "config.json")).at("config_sha256"), rec.at("config_sha256"));
   EXPECT_EQ(csv_column(w2 / "train_log.csv", "steps"), csv_column(tmp / "policies/emlp-multihead-film/seed1/train_log.csv", "steps"));
