@@ -243,11 +243,19 @@ std::string training_md(const policies::Campaign& c, const policies::CampaignRun
       if (k.value("policy", "") == "final") final_one = true;
       else snaps.push_back(k.value("k", 0));
     }
-    if (!snaps.empty())
-      among = snaps.size() == 1 ? "snapshot " + std::to_string(snaps[0])
-                                : "snapshots " + std::to_string(snaps.front()) + "–" + std::to_string(snaps.back());
+    const bool run = !snaps.empty() && std::is_sorted(snaps.begin(), snaps.end()) &&
+                     snaps.back() - snaps.front() + 1 == static_cast<int>(snaps.size());
+    if (snaps.size() == 1) {
+      among = "snapshot " + std::to_string(snaps[0]);
+    } else if (run) {
+      among = "snapshots " + std::to_string(snaps.front()) + "–" + std::to_string(snaps.back());
+    } else if (!snaps.empty()) {
+      among = "snapshots";
+      for (std::size_t i = 0; i < snaps.size(); ++i) among += (i ? ", " : " ") + std::to_string(snaps[i]);
+    }
     if (final_one) among += among.empty() ? "the final policy" : " and the final policy";
     const std::string of = cands.size() == 1 ? "the only candidate"
+                           : cands.empty()   ? "no candidates recorded"
                                              : "the best of " + std::to_string(cands.size()) + " candidates (" + among + ")";
     std::snprintf(buf, sizeof buf, "%.2f", 100 * ch.at("mean_success").get<double>());
     md << "- Selection (the recipe's `select`, `selection.json`): " << chosen << ", " << of << ", mean success " << buf

@@ -1,6 +1,7 @@
 // FiLM generator and modulation (see film.h).
 #include "policies/film.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
@@ -24,55 +25,60 @@ void FilmGenerator<T>::init(T* theta, Rng& rng) const {
 
 namespace {
 
-// cu ← the distinct columns of c (bitwise), in order of first appearance; col[j] ← the
-// index in cu of column j
+// The distinct columns are padded with copies of the first to a multiple of P columns, at
+// least 20: Eigen multiplies a one-column right-hand side as a matrix-vector product, a
+// small one coefficient by coefficient, the last columns of a ragged one in another kernel,
+// and the scalar tail of an elementwise loop outside its vector code, and each rounds
+// differently. With a whole number of register blocks (nr) and of packets, and more than
+// Eigen's 20-sum threshold for the small-product path, a column's output does not depend
+// on the rest of its batch (evaluation results do not depend on threads or ranks).
 template <class T>
-void distinct_columns(const CRef<T>& c, Mat<T>& cu, std::vector<int>& col) {
+constexpr Eigen::Index kPad = std::max<Eigen::Index>(Eigen::internal::gebp_traits<T, T>::nr,
+                                                     Eigen::internal::packet_traits<T>::size);
+
+// cache.cu ← the distinct columns of c (bitwise), in order of first appearance, padded;
+// cache.col[j] ← the index in cu of column j; cache.distinct ← their number
+template <class T>
+void distinct_columns(const CRef<T>& c, typename FilmGenerator<T>::Cache& cache) {
   const Eigen::Index rows = c.rows(), cols = c.cols();
   const size_t bytes = static_cast<size_t>(rows) * sizeof(T);
   const auto column = [&](Eigen::Index j) {
     return reinterpret_cast<const char*>(c.data() + j * c.outerStride());
   };
-  // open addressing over first-appearance indices; -1 is empty
+  // open addressing over first-appearance indices, at most half full; -1 is empty
   size_t slots = 16;
   while (slots < 2 * static_cast<size_t>(cols)) slots *= 2;
-  std::vector<int> table(slots, -1);
-  std::vector<Eigen::Index> first;  // the column of c each distinct column was copied from
-  col.resize(static_cast<size_t>(cols));
+  cache.table.assign(slots, -1);
+  cache.first.clear();
+  cache.col.resize(static_cast<size_t>(cols));
   for (Eigen::Index j = 0; j < cols; ++j) {
     const char* p = column(j);
     uint64_t h = 1469598103934665603ull;  // FNV-1a
     for (size_t k = 0; k < bytes; ++k) h = (h ^ static_cast<unsigned char>(p[k])) * 1099511628211ull;
     size_t s = static_cast<size_t>(h) & (slots - 1);
-    while (table[s] >= 0 && std::memcmp(column(first[static_cast<size_t>(table[s])]), p, bytes) != 0)
+    while (cache.table[s] >= 0 &&
+           std::memcmp(column(cache.first[static_cast<size_t>(cache.table[s])]), p, bytes) != 0)
       s = (s + 1) & (slots - 1);
-    if (table[s] < 0) {
-      table[s] = static_cast<int>(first.size());
-      first.push_back(j);
+    if (cache.table[s] < 0) {
+      cache.table[s] = static_cast<int>(cache.first.size());
+      cache.first.push_back(j);
     }
-    col[static_cast<size_t>(j)] = table[s];
+    cache.col[static_cast<size_t>(j)] = cache.table[s];
   }
-  cu.resize(rows, static_cast<Eigen::Index>(first.size()));
-  for (size_t u = 0; u < first.size(); ++u) cu.col(static_cast<Eigen::Index>(u)) = c.col(first[u]);
+  constexpr Eigen::Index P = kPad<T>;
+  cache.distinct = static_cast<Eigen::Index>(cache.first.size());
+  constexpr Eigen::Index least = (EIGEN_GEMM_TO_COEFFBASED_THRESHOLD + P - 1) / P * P;
+  const Eigen::Index padded = cols == 0 ? 0 : std::max(least, (cache.distinct + P - 1) / P * P);
+  cache.cu.resize(rows, padded);
+  for (Eigen::Index u = 0; u < padded; ++u)
+    cache.cu.col(u) = c.col(cache.first[static_cast<size_t>(u < cache.distinct ? u : 0)]);
 }
 
 }  // namespace
 
 template <class T>
 void FilmGenerator<T>::forward(const T* theta, const CRef<T>& c, Cache& cache) const {
-  distinct_columns<T>(c, cache.cu, cache.col);
-  // padded with copies of the first to a whole number of Eigen's register-block columns
-  // (nr): Eigen multiplies a one-column right-hand side as a matrix-vector product and
-  // the last columns of a ragged one in another kernel, whose sums round differently, and
-  // a column's output must not depend on the rest of its batch (evaluation results do not
-  // depend on threads or ranks). The copies get no gradient.
-  constexpr Eigen::Index nr = Eigen::internal::gebp_traits<T, T>::nr;
-  cache.distinct = cache.cu.cols();
-  const Eigen::Index padded = (cache.distinct + nr - 1) / nr * nr;
-  if (padded != cache.distinct) {
-    cache.cu.conservativeResize(Eigen::NoChange, padded);
-    for (Eigen::Index u = cache.distinct; u < padded; ++u) cache.cu.col(u) = cache.cu.col(0);
-  }
+  distinct_columns<T>(c, cache);
   l1.forward(theta, cache.cu, cache.h);
   tanh_forward<T>(cache.h, cache.h);
   l2.forward(theta, cache.h, cache.gu);
@@ -94,11 +100,14 @@ void FilmGenerator<T>::backward(const T* theta, const CRef<T>& c, const CRef<T>&
     l1.backward(theta, c, cache.dh, grad, dc);
     return;
   }
-  cache.dgu.setZero(out_dim, cache.cu.cols());
+  // the padding has no gradient: the backward pass runs on the distinct columns alone
+  const Eigen::Index U = cache.distinct;
+  cache.dgu.setZero(out_dim, U);
   for (Eigen::Index j = 0; j < c.cols(); ++j) cache.dgu.col(cache.col[static_cast<size_t>(j)]) += dg.col(j);
-  l2.backward(theta, cache.h, cache.dgu, grad, &cache.dh);
-  tanh_backward<T>(cache.h, cache.dh);
-  l1.backward(theta, cache.cu, cache.dh, grad, nullptr);
+  const auto h = cache.h.leftCols(U);
+  l2.backward(theta, h, cache.dgu, grad, &cache.dh);
+  tanh_backward<T>(h, cache.dh);
+  l1.backward(theta, cache.cu.leftCols(U), cache.dh, grad, nullptr);
 }
 
 template <class T>

@@ -7,9 +7,9 @@
 // fixed for its episode (Roll's changes once per turn), so a PPO minibatch holds each env
 // several times, and every Hover column carries the same command. forward() therefore
 // runs the generator once per distinct column (bitwise equal) and copies the result out;
-// backward() sums the columns' gradients per distinct column first. Both are exact
-// rewrites of the per-column computation (the sums regroup, so the last bits of the
-// weight gradients differ from a per-column pass).
+// backward() sums the columns' gradients per distinct column first. That is the same
+// per-column arithmetic, regrouped: a column's output does not depend on what else its
+// batch holds, and the weight gradients differ from a per-column pass in the last bits.
 #pragma once
 #include <string>
 #include <vector>
@@ -29,13 +29,15 @@ struct FilmGenerator {
   Dense<T> l1, l2;
 
   struct Cache {
-    std::vector<int> col;  // column j of c equals distinct column col[j]
-    Eigen::Index distinct = 0;  // distinct columns of c
-    Mat<T> cu;             // them, in order of first appearance, then padding (film.cpp)
-    Mat<T> h;              // tanh hidden, per distinct column
-    Mat<T> gu;             // [Δγ; β] per distinct column
-    Mat<T> g;              // generated [Δγ; β] per column of c, out_dim × B
-    Mat<T> dgu, dh, hc;    // backward scratch
+    std::vector<int> col;        // column j of c equals distinct column col[j]
+    Eigen::Index distinct = 0;   // distinct columns of c
+    Mat<T> cu;                   // them, in order of first appearance, then padding (film.cpp)
+    Mat<T> h;                    // tanh hidden, per column of cu
+    Mat<T> gu;                   // [Δγ; β] per column of cu
+    Mat<T> g;                    // generated [Δγ; β] per column of c, out_dim × B
+    Mat<T> dgu, dh, hc;          // backward scratch
+    std::vector<int> table;      // forward scratch: the hash table of distinct columns
+    std::vector<Eigen::Index> first;  // and the column of c each was first seen at
   };
 
   FilmGenerator() = default;

@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <utility>
+#include <vector>
+
 #include "grad_check.h"
 
 namespace gear::policies {
@@ -110,6 +113,14 @@ TEST(Film, RepeatedCommandsMatchColumnByColumn) {
   EXPECT_GT(g_cols.norm(), 1e-6);
   EXPECT_LT((g_batch - g_cols).norm(), 1e-12 * g_cols.norm());
   EXPECT_LT((g_dc - g_cols).norm(), 1e-12 * g_cols.norm());
+
+  // an empty batch: nothing generated, no gradient
+  typename FilmGenerator<double>::Cache none;
+  gen.forward(theta.data(), Mat<double>(5, 0), none);
+  EXPECT_EQ(none.g.cols(), 0);
+  Vec<double> g_none = Vec<double>::Zero(theta.size());
+  gen.backward(theta.data(), Mat<double>(5, 0), Mat<double>(2 * F, 0), none, g_none.data(), nullptr);
+  EXPECT_EQ(g_none.norm(), 0.0);
 }
 
 
@@ -117,10 +128,11 @@ TEST(Film, RepeatedCommandsMatchColumnByColumn) {
 // else its batch holds (how many distinct commands, and where it sits), for the widths the
 // variants use and ragged ones, so evaluation does not depend on how episodes are split
 TEST(Film, ColumnOutputDoesNotDependOnItsBatch) {
-  for (const int out : {2 * 128 * 2, 2 * 27, 2 * 40, 2 * 9, 100}) {
+  for (const auto& [hidden, out] : std::vector<std::pair<int, int>>{
+           {64, 2 * 128 * 2}, {64, 2 * 27}, {64, 2 * 40}, {64, 2 * 9}, {64, 100}, {7, 54}, {3, 10}, {1, 2}}) {
     Rng rng(4);
     ParamLayout L;
-    FilmGenerator<float> gen(L, "film", 5, 64, out);
+    FilmGenerator<float> gen(L, "film", 5, hidden, out);
     Vec<float> theta(L.size());
     for (Eigen::Index i = 0; i < theta.size(); ++i) theta(i) = static_cast<float>(0.3 * rng.normal());
     const Mat<float> all = randn(5, 11, rng).cast<float>();
@@ -134,8 +146,9 @@ TEST(Film, ColumnOutputDoesNotDependOnItsBatch) {
       typename FilmGenerator<float>::Cache c;
       gen.forward(theta.data(), part, c);
       for (int j = 0; j < n; ++j)
-        EXPECT_TRUE(c.g.col(j) == full.g.col(11 - n + j)) << "out " << out << ", n " << n << ", column " << j;
-      EXPECT_TRUE(c.g.col(n) == c.g.col(0));
+        EXPECT_TRUE(c.g.col(j) == full.g.col(11 - n + j))
+            << "hidden " << hidden << ", out " << out << ", n " << n << ", column " << j;
+      EXPECT_EQ(c.distinct, n);
     }
   }
 }
