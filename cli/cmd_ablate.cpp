@@ -162,6 +162,16 @@ Cost cost_of(const fs::path& log) {
   return c;
 }
 
+// whether an unfinished work folder holds anything to resume from: a checkpoint, or (a
+// staged run) a stage's checkpoint or finished policy
+bool has_progress(const fs::path& work) {
+  if (fs::exists(work / "checkpoint" / "trainer.json")) return true;
+  if (!fs::is_directory(work / "stages")) return false;
+  for (const auto& e : fs::directory_iterator(work / "stages"))
+    if (fs::exists(e.path() / "checkpoint" / "trainer.json") || fs::exists(e.path() / "policy")) return true;
+  return false;
+}
+
 // what differs between the build a run started with and a resumed part's ("" when nothing
 // recorded does; two builds of one revision's modified working tree look the same)
 std::string build_difference(const json& start, const json& part) {
@@ -360,7 +370,9 @@ void run_ablate_train(const AblateTrainArgs& a) {
   for (const auto& r : todo) {
     const fs::path w = c.work_run_dir(r);
     const std::string what = !fs::exists(w / "config.json") ? "new"
-                             : made_with(w, recipe_sha)     ? "resumes " + w.string()
+                             : !train_run_finished(w.string()) && !has_progress(w)
+                                 ? "starts again (" + w.string() + " stopped before its first checkpoint)"
+                             : made_with(w, recipe_sha) ? "resumes " + w.string()
                              : same_training(c, r, w)       ? "keeps the training of " + w.string() + ", ends as the recipe says"
                                                             : "starts again (" + w.string() + ": " + training_mismatch(c, r, w) + ")";
     std::printf("  %-24s seed %-4llu %s\n", r.variant.c_str(), static_cast<unsigned long long>(r.seed), what.c_str());
@@ -378,9 +390,9 @@ void run_ablate_train(const AblateTrainArgs& a) {
     TrainArgs t;
     t.variant = r.variant;
     t.out = work.string();
-    if (fs::exists(work / "config.json") && !train_run_finished(work.string()) &&
-        !fs::exists(work / "checkpoint" / "trainer.json") && !fs::exists(work / "stages")) {
-      // a one-stage run stopped before its first checkpoint: nothing to resume, start again
+    if (fs::exists(work / "config.json") && !train_run_finished(work.string()) && !has_progress(work)) {
+      // stopped before its first checkpoint: nothing to resume, so it starts again (and its
+      // record names the build that trains it, not the one that began)
       fs::remove_all(work);
     }
     if (fs::exists(work / "config.json") && !made_with(work, recipe_sha)) {

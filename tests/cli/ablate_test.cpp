@@ -4,7 +4,8 @@
 // run to the uninterrupted policy and skips finished ones; `ablate eval` writes Table I
 // across seeds; after a change of recipe a run of the same training is kept (and ends with
 // the new recipe's selection), another one starts again, and `ablate eval` leaves out what
-// another recipe made; a bad campaign or --out is refused with nothing trained or written.
+// another recipe made; a run stopped before its first checkpoint starts again; a bad
+// campaign or --out is refused with nothing trained or written.
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -115,6 +116,44 @@ TEST_F(Ablate, TrainsWhatIsMissingResumesAndEvaluatesAcrossSeeds) {
   EXPECT_EQ(j["runs"].size(), 4u);
   const json res = json::parse(slurp(rep / "results.json"));
   EXPECT_EQ(res["policies"].size(), 5u);  // geometric + 4
+}
+
+// a staged run stopped inside its first stage before any checkpoint (as when a campaign is
+// stopped just after starting a run) has nothing to resume: it starts again, and its record
+// is the new start's, not a resume of the old build's
+TEST_F(Ablate, ARunStoppedBeforeItsFirstCheckpointStartsAgain) {
+  const fs::path c = campaign();
+  const fs::path w = tmp / "work/mlp-multihead-film/seed1";
+  const GearRun direct = gear("train --variant mlp-multihead-film --config '" + (tmp / "recipe.json").string() +
+                              "' --seed 1 --threads 1 --out '" + w.string() + "'");
+  ASSERT_EQ(direct.rc, 0) << direct.err;
+  const std::string want = slurp(w / "policy");
+  // what a stop before the first checkpoint leaves: the records and the first stage's log
+  fs::remove(w / "policy");
+  fs::remove_all(w / "curves");
+  std::vector<fs::path> stages;
+  for (const auto& e : fs::directory_iterator(w / "stages")) stages.push_back(e.path());
+  std::sort(stages.begin(), stages.end());
+  ASSERT_EQ(stages.size(), 2u);
+  fs::remove_all(stages[1]);
+  for (const char* f : {"checkpoint", "policy", "curves"}) fs::remove_all(stages[0] / f);
+  json rec = json::parse(slurp(w / "config.json"));
+  rec["git_rev"] = "0123456789ab";  // as if another build had begun it
+  std::ofstream(w / "config.json") << rec.dump(2);
+
+  const GearRun dry = gear("ablate train --campaign '" + c.string() + "' --dry-run");
+  ASSERT_EQ(dry.rc, 0) << dry.err;
+  EXPECT_NE(dry.out.find("starts again (" + w.string() + " stopped before its first checkpoint)"), std::string::npos)
+      << dry.out;
+  const GearRun run = gear("ablate train --campaign '" + c.string() + "' --max-runs 1");
+  ASSERT_EQ(run.rc, 0) << run.err;
+  EXPECT_NE(run.out.find("run 1/1: mlp-multihead-film seed 1 (from scratch)"), std::string::npos) << run.out;
+  const fs::path p = tmp / "policies/mlp-multihead-film/seed1";
+  EXPECT_EQ(slurp(p / "policy"), want);
+  const json pub = json::parse(slurp(p / "config.json"));
+  EXPECT_NE(pub.at("git_rev"), "0123456789ab");
+  EXPECT_TRUE(pub.at("resumed").empty()) << pub.at("resumed").dump();
+  EXPECT_EQ(slurp(p / "TRAINING.md").find("Resumed"), std::string::npos);
 }
 
 TEST_F(Ablate, ARecipeChangeKeepsTheSameTrainingAndRetrainsTheRest) {
