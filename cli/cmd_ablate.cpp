@@ -162,14 +162,14 @@ Cost cost_of(const fs::path& log) {
   return c;
 }
 
-// whether an unfinished work folder holds anything to resume from: a checkpoint, or (a
-// staged run) a stage's checkpoint or finished policy
-bool has_progress(const fs::path& work) {
-  if (fs::exists(work / "checkpoint" / "trainer.json")) return true;
-  if (!fs::is_directory(work / "stages")) return false;
+// a work folder with a record but nothing to resume from (no checkpoint of the run or of
+// any stage, no finished stage): stopped before its first checkpoint, it starts again
+bool stopped_before_first_checkpoint(const fs::path& work) {
+  if (!fs::exists(work / "config.json") || train_run_finished(work.string()) || has_checkpoint(work)) return false;
+  if (!fs::is_directory(work / "stages")) return true;
   for (const auto& e : fs::directory_iterator(work / "stages"))
-    if (fs::exists(e.path() / "checkpoint" / "trainer.json") || fs::exists(e.path() / "policy")) return true;
-  return false;
+    if (has_checkpoint(e.path()) || fs::exists(e.path() / "policy")) return false;
+  return true;
 }
 
 // what differs between the build a run started with and a resumed part's ("" when nothing
@@ -370,7 +370,7 @@ void run_ablate_train(const AblateTrainArgs& a) {
   for (const auto& r : todo) {
     const fs::path w = c.work_run_dir(r);
     const std::string what = !fs::exists(w / "config.json") ? "new"
-                             : !train_run_finished(w.string()) && !has_progress(w)
+                             : stopped_before_first_checkpoint(w)
                                  ? "starts again (" + w.string() + " stopped before its first checkpoint)"
                              : made_with(w, recipe_sha) ? "resumes " + w.string()
                              : same_training(c, r, w)       ? "keeps the training of " + w.string() + ", ends as the recipe says"
@@ -390,7 +390,7 @@ void run_ablate_train(const AblateTrainArgs& a) {
     TrainArgs t;
     t.variant = r.variant;
     t.out = work.string();
-    if (fs::exists(work / "config.json") && !train_run_finished(work.string()) && !has_progress(work)) {
+    if (stopped_before_first_checkpoint(work)) {
       // stopped before its first checkpoint: nothing to resume, so it starts again (and its
       // record names the build that trains it, not the one that began)
       fs::remove_all(work);

@@ -658,7 +658,7 @@ void run_stages(const fs::path& out, long long threads_check) {
     std::string v = variant;
     // a checkpoint, also one left as checkpoint.old by a crash between its renames, or a
     // damaged one (resume_run recovers the first and refuses the second): never thrown away
-    if (fs::exists(sdir / "checkpoint") || fs::exists(sdir / "checkpoint.old" / "trainer.json")) {
+    if (has_checkpoint(sdir)) {
       if (threads_check > 0 && threads_check != record.at("threads").get<long long>()) {
         throw std::runtime_error("--threads " + std::to_string(threads_check) + " differs from the run's " +
                                  record.at("threads").dump() + ": rows would not match the uninterrupted run");
@@ -890,6 +890,10 @@ json stage_records(const policies::TrainRecipe& recipe) {
 
 bool train_run_finished(const std::string& dir) {
   return fs::exists(fs::path(dir) / "policy") && fs::exists(fs::path(dir) / "config.json");
+}
+
+bool has_checkpoint(const fs::path& dir) {
+  return fs::exists(dir / "checkpoint") || fs::exists(dir / "checkpoint.old" / "trainer.json");
 }
 
 // the start's command line with --resume added continues the run: a --seed or --snapshots

@@ -54,6 +54,11 @@ nlohmann::json read_run_record(const std::filesystem::path& config_json);
 // true when DIR holds a finished run (its policy written after the last stage)
 bool train_run_finished(const std::string& dir);
 
+// true when DIR (a run or a stage folder) holds a checkpoint that --resume continues from
+// or refuses as damaged: a checkpoint/, or the checkpoint.old a crash between its renames
+// left; such a folder is never thrown away
+bool has_checkpoint(const std::filesystem::path& dir);
+
 // what DIR/config.json records of a staged recipe: its stages (name, dir, resolved
 // train_config) and its `select` (episodes, stage, scenarios with sha256; every scenario
 // is loaded, a bad one throws naming config_path and select.scenarios[i])
